@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(placekb VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the libraries also go into the swipl foreign .so
+
+option(PLACEKB_WERROR "Treat warnings as errors" ON)
+option(PLACEKB_SANITIZE "Build with ASan + UBSan" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(PLACEKB_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(PLACEKB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(RAPTOR2 REQUIRED IMPORTED_TARGET raptor2)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(simdjson REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Catch2 2 REQUIRED)
+find_package(benchmark QUIET)
+
+find_program(SWIPL swipl REQUIRED)
+execute_process(COMMAND ${SWIPL} --dump-runtime-variables
+  OUTPUT_VARIABLE SWIPL_VARS)
+string(REGEX MATCH "PLBASE=\"([^\"]*)\"" _ "${SWIPL_VARS}")
+set(SWIPL_HOME "${CMAKE_MATCH_1}")
+string(REGEX MATCH "PLARCH=\"([^\"]*)\"" _ "${SWIPL_VARS}")
+set(SWIPL_ARCH "${CMAKE_MATCH_1}")
+set(SWIPL_INCLUDE_DIR "${SWIPL_HOME}/include")
+find_library(SWIPL_LIBRARY swipl HINTS "${SWIPL_HOME}/lib/${SWIPL_ARCH}" REQUIRED)
+
+include_directories(${CMAKE_SOURCE_DIR})
+
+# Library areas, layered: ingest -> db <- reasoner / learner <- prolog / cli.
+add_subdirectory(db)
+add_subdirectory(ingest)
+add_subdirectory(reasoner)
+add_subdirectory(learner)
+add_subdirectory(prolog)
+add_subdirectory(cli)
+add_subdirectory(examples)
+
+enable_testing()
+add_subdirectory(tests)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()

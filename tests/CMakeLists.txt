@@ -1,0 +1,37 @@
+# One Catch2 executable per tests/*_test.cpp; one ctest entry per plunit file tests/prolog/*.pl.
+# Tests find the shared data through PLACEKB_SHARED_DATA; a test whose data is absent
+# reports itself as skipped (ctest SKIP_RETURN_CODE 77 / a visible Catch2 WARN).
+include(Catch)
+add_library(placekb_catch_main OBJECT catch_main.cpp)
+target_link_libraries(placekb_catch_main PUBLIC Catch2::Catch2)
+
+get_filename_component(PLACEKB_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
+
+file(GLOB PLACEKB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src ${PLACEKB_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src} $<TARGET_OBJECTS:placekb_catch_main>)
+  target_link_libraries(${name} PRIVATE placekb_learner placekb_reasoner placekb_ingest placekb_db
+    Catch2::Catch2 PkgConfig::LIBXML2)
+  if(TARGET placekb_generator)
+    target_link_libraries(${name} PRIVATE placekb_generator)
+  endif()
+  target_compile_definitions(${name} PRIVATE
+    PLACEKB_SHARED_DATA="${PLACEKB_SHARED_DATA}"
+    PLACEKB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    PLACEKB_BUILD_DIR="${CMAKE_BINARY_DIR}"
+    PLACEKB_PYTHON="/usr/bin/python3")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77
+    ENVIRONMENT "PLACEKB_SHARED_DATA=${PLACEKB_SHARED_DATA}")
+endforeach()
+
+file(GLOB PLACEKB_PLUNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prolog/*_test.pl)
+foreach(src ${PLACEKB_PLUNIT_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_test(NAME plunit_${name}
+    COMMAND ${SWIPL} -q -p library=${CMAKE_SOURCE_DIR}/prolog -p foreign=${CMAKE_BINARY_DIR}/lib
+            -g "load_test_files([]),run_tests" -t halt ${src})
+  set_tests_properties(plunit_${name} PROPERTIES SKIP_RETURN_CODE 77
+    ENVIRONMENT "PLACEKB_SHARED_DATA=${PLACEKB_SHARED_DATA};PLACEKB_BUILD_DIR=${CMAKE_BINARY_DIR};PLACEKB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endforeach()

@@ -1,0 +1,132 @@
+// db: schema migration, pragmas, statements, transactions, pose chunks.
+#include <catch2/catch.hpp>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "db/poses.h"
+#include "db/store.h"
+
+using namespace placekb;
+using namespace placekb::db;
+
+namespace {
+std::string temp_db(const char* tag) {
+  auto p = std::filesystem::temp_directory_path() / fmt::format("placekb_db_test_{}_{}.db", tag, getpid());
+  std::filesystem::remove(p);
+  std::filesystem::remove(p.string() + "-wal");
+  std::filesystem::remove(p.string() + "-shm");
+  return p.string();
+}
+int64_t add_entity(const Store& s) {
+  s.exec("INSERT INTO episodes(name, source_files, content_hash) VALUES ('e1', '[]', 'h')");
+  auto st = s.prepare("INSERT INTO entities(episode_id, name, class) VALUES (?, 'Cup_1', 'Cup')");
+  st.bind(1, s.last_insert_rowid()).run();
+  return s.last_insert_rowid();
+}
+}  // namespace
+
+TEST_CASE("a new store is migrated to the current version with WAL and foreign keys") {
+  auto path = temp_db("migrate");
+  {
+    auto s = Store::open(path);
+    REQUIRE(s.schema_version() == Store::current_schema_version());
+    auto jm = s.prepare("PRAGMA journal_mode");
+    REQUIRE(jm.step());
+    CHECK(jm.text(0) == "wal");
+    auto fk = s.prepare("PRAGMA foreign_keys");
+    REQUIRE(fk.step());
+    CHECK(fk.int64(0) == 1);
+    auto aliases = s.prepare("SELECT count(*) FROM type_aliases WHERE alias = 'spoon'");
+    REQUIRE(aliases.step());
+    CHECK(aliases.int64(0) == 2);  // SpoonSoup and SpoonDessert, matched case-insensitively
+  }
+  // Reopening does not re-run migrations (they would fail on existing tables).
+  auto s2 = Store::open(path);
+  CHECK(s2.schema_version() == Store::current_schema_version());
+  auto ro = Store::open(path, {.read_only = true});
+  CHECK_THROWS_AS(ro.exec("INSERT INTO episodes(name, source_files, content_hash) VALUES ('x','[]','h')"),
+                  Error);
+}
+
+TEST_CASE("a rolled-back transaction leaves nothing behind") {
+  auto s = Store::open(":memory:");
+  {
+    Transaction tx(s);
+    s.exec("INSERT INTO episodes(name, source_files, content_hash) VALUES ('e1', '[]', 'h')");
+  }
+  auto c = s.prepare("SELECT count(*) FROM episodes");
+  REQUIRE(c.step());
+  CHECK(c.int64(0) == 0);
+}
+
+TEST_CASE("bound parameters carry quotes and NULLs verbatim") {
+  auto s = Store::open(":memory:");
+  auto ins = s.prepare("INSERT INTO episodes(name, source_files, content_hash, start_time) VALUES (?,?,?,?)");
+  ins.bind_all(std::string("it's; DROP TABLE episodes"), "[]", "h", std::optional<double>{}).run();
+  auto q = s.prepare("SELECT name, start_time FROM episodes");
+  REQUIRE(q.step());
+  CHECK(q.text(0) == "it's; DROP TABLE episodes");
+  CHECK(q.is_null(1));
+}
+
+TEST_CASE("deleting an episode cascades to what it owns") {
+  auto s = Store::open(":memory:");
+  int64_t e = add_entity(s);
+  {
+    PoseChunkWriter w(s);
+    w.add(e, {1.0, 1, 2, 3, 0, 0, 0, 1});
+    w.flush();
+  }
+  s.exec("DELETE FROM episodes");
+  auto c = s.prepare("SELECT (SELECT count(*) FROM entities) + (SELECT count(*) FROM pose_chunks)");
+  REQUIRE(c.step());
+  CHECK(c.int64(0) == 0);
+}
+
+TEST_CASE("pose lookup returns the latest sample at or before t, across chunk boundaries") {
+  auto s = Store::open(":memory:");
+  int64_t e = add_entity(s);
+  // 1000 samples at t = 0.5 * i with x = i: more than seven chunks.
+  const int n = 1000;
+  {
+    Transaction tx(s);
+    PoseChunkWriter w(s);
+    for (int i = 0; i < n; ++i) w.add(e, {0.5 * i, double(i), 0, 0, 0, 0, 0, 1});
+    w.flush();
+    CHECK(w.samples_written() == n);
+    tx.commit();
+  }
+  auto chunks = s.prepare("SELECT count(*), sum(n) FROM pose_chunks");
+  REQUIRE(chunks.step());
+  CHECK(chunks.int64(0) == (n + kChunkSamples - 1) / kChunkSamples);
+  CHECK(chunks.int64(1) == n);
+
+  PoseReader r(s);
+  CHECK_FALSE(r.at(e, -0.1).has_value());            // before the first sample
+  CHECK(r.at(e, 0.0)->x == 0);                       // exactly at a sample
+  CHECK(r.at(e, 0.74)->x == 1);                      // between samples 1 (0.5) and 2 (1.0)
+  for (int i : {127, 128, 129, 255, 256, 999}) {     // around chunk boundaries
+    CHECK(r.at(e, 0.5 * i)->x == i);
+    CHECK(r.at(e, 0.5 * i + 0.25)->x == i);
+  }
+  CHECK(r.at(e, 1e9)->x == n - 1);                   // after the last: the last
+  auto seg = r.range(e, 63.9, 65.1);                 // samples 128 (64.0), 129, 130 (65.0)
+  REQUIRE(seg.size() == 3);
+  CHECK(seg.front().x == 128);
+  CHECK(seg.back().x == 130);
+}
+
+TEST_CASE("pose writer rejects samples that go back in time") {
+  auto s = Store::open(":memory:");
+  int64_t e = add_entity(s);
+  PoseChunkWriter w(s);
+  w.add(e, {2.0, 0, 0, 0, 0, 0, 0, 1});
+  w.add(e, {2.0, 5, 0, 0, 0, 0, 0, 1});  // same t: replaces
+  CHECK_THROWS_AS(w.add(e, {1.0, 0, 0, 0, 0, 0, 0, 1}), Error);
+  w.flush();
+  PoseReader r(s);
+  CHECK(r.at(e, 2.0)->x == 5);
+}
