@@ -6,3 +6,6 @@ target_link_libraries(placekb PRIVATE placekb_learner placekb_reasoner placekb_i
 target_compile_definitions(placekb PRIVATE
   PLACEKB_SOURCE_DIR="${CMAKE_SOURCE_DIR}" PLACEKB_BUILD_DIR="${CMAKE_BINARY_DIR}" PLACEKB_SWIPL="${SWIPL}")
 set_target_properties(placekb PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+if(TARGET placekb_generator)
+  target_link_libraries(placekb PRIVATE placekb_generator)
+endif()
