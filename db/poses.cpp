@@ -18,9 +18,9 @@ PoseChunkWriter::PoseChunkWriter(const Store& store)
 void PoseChunkWriter::add(int64_t entity_pk, const PoseSample& s) {
   Buffer& b = buffers_[entity_pk];
   if (s.t < b.last_t) {
-    throw Error(Error::Kind::InvalidInput,
-                fmt::format("pose sample at t={} is earlier than the previous one at t={}", s.t,
-                            b.last_t));
+    throw Error(
+        Error::Kind::InvalidInput,
+        fmt::format("pose sample at t={} is earlier than the previous one at t={}", s.t, b.last_t));
   }
   if (s.t == b.last_t && !b.samples.empty()) {
     b.samples.back() = s;
@@ -60,9 +60,8 @@ std::vector<PoseSample> decode_chunk(std::span<const std::byte> blob) {
 }
 
 PoseReader::PoseReader(const Store& store)
-    : latest_(store.prepare(
-          "SELECT data FROM pose_chunks WHERE entity_pk = ? AND t_first <= ? "
-          "ORDER BY t_first DESC LIMIT 1")),
+    : latest_(store.prepare("SELECT data FROM pose_chunks WHERE entity_pk = ? AND t_first <= ? "
+                            "ORDER BY t_first DESC LIMIT 1")),
       range_(store.prepare(
           "SELECT data FROM pose_chunks WHERE entity_pk = ?1 AND t_last >= ?2 AND t_first <= ?3 "
           "ORDER BY t_first")) {}
@@ -79,7 +78,10 @@ std::optional<PoseSample> PoseReader::at(int64_t entity_pk, double t) {
       size_t mid = (lo + hi) / 2;
       double tm;
       std::memcpy(&tm, blob.data() + mid * sizeof(PoseSample), sizeof(double));
-      if (tm <= t) lo = mid + 1; else hi = mid;
+      if (tm <= t)
+        lo = mid + 1;
+      else
+        hi = mid;
     }
     if (lo > 0) {
       PoseSample s;

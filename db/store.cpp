@@ -28,10 +28,11 @@ Statement::Statement(sqlite3* db, std::string_view sql) : db_(db) {
   }
 }
 
-Statement::~Statement() { sqlite3_finalize(stmt_); }
+Statement::~Statement() {
+  sqlite3_finalize(stmt_);
+}
 
-Statement::Statement(Statement&& o) noexcept
-    : stmt_(std::exchange(o.stmt_, nullptr)), db_(o.db_) {}
+Statement::Statement(Statement&& o) noexcept : stmt_(std::exchange(o.stmt_, nullptr)), db_(o.db_) {}
 
 Statement& Statement::operator=(Statement&& o) noexcept {
   if (this != &o) {
@@ -92,9 +93,15 @@ void Statement::reset() {
   sqlite3_clear_bindings(stmt_);
 }
 
-bool Statement::is_null(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
-int64_t Statement::int64(int col) const { return sqlite3_column_int64(stmt_, col); }
-double Statement::real(int col) const { return sqlite3_column_double(stmt_, col); }
+bool Statement::is_null(int col) const {
+  return sqlite3_column_type(stmt_, col) == SQLITE_NULL;
+}
+int64_t Statement::int64(int col) const {
+  return sqlite3_column_int64(stmt_, col);
+}
+double Statement::real(int col) const {
+  return sqlite3_column_double(stmt_, col);
+}
 std::optional<double> Statement::opt_real(int col) const {
   if (is_null(col)) return std::nullopt;
   return real(col);
@@ -104,7 +111,9 @@ std::string_view Statement::text_view(int col) const {
   if (!p) return {};
   return {p, static_cast<size_t>(sqlite3_column_bytes(stmt_, col))};
 }
-std::string Statement::text(int col) const { return std::string(text_view(col)); }
+std::string Statement::text(int col) const {
+  return std::string(text_view(col));
+}
 std::optional<std::string> Statement::opt_text(int col) const {
   if (is_null(col)) return std::nullopt;
   return text(col);
@@ -186,8 +195,12 @@ void Store::exec(std::string_view sql) const {
   }
 }
 
-int64_t Store::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
-int Store::changes() const { return sqlite3_changes(db_); }
+int64_t Store::last_insert_rowid() const {
+  return sqlite3_last_insert_rowid(db_);
+}
+int Store::changes() const {
+  return sqlite3_changes(db_);
+}
 
 int Store::schema_version() const {
   Statement st = prepare("PRAGMA user_version");
@@ -195,7 +208,9 @@ int Store::schema_version() const {
   return static_cast<int>(st.int64(0));
 }
 
-int Store::current_schema_version() { return static_cast<int>(kMigrations.size()); }
+int Store::current_schema_version() {
+  return static_cast<int>(kMigrations.size());
+}
 
 void Store::migrate() {
   int v = schema_version();
@@ -215,7 +230,9 @@ void Store::migrate() {
 
 // ---- Transaction -----------------------------------------------------------------
 
-Transaction::Transaction(const Store& store) : store_(store) { store_.exec("BEGIN IMMEDIATE"); }
+Transaction::Transaction(const Store& store) : store_(store) {
+  store_.exec("BEGIN IMMEDIATE");
+}
 
 Transaction::~Transaction() {
   if (!done_) {

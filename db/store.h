@@ -71,7 +71,7 @@ class Statement {
   std::optional<double> opt_real(int col) const;
   std::string text(int col) const;  // NULL -> ""
   std::optional<std::string> opt_text(int col) const;
-  std::string_view text_view(int col) const;  // valid until the next step/reset
+  std::string_view text_view(int col) const;       // valid until the next step/reset
   std::span<const std::byte> blob(int col) const;  // valid until the next step/reset
 
   sqlite3_stmt* get() const { return stmt_; }

@@ -34,7 +34,7 @@ struct Options {
 
 struct EpisodeResult {
   enum class Status { Added, Unchanged, Replaced, Failed };
-  std::string name;   // episode name (or the file id when parsing failed early)
+  std::string name;  // episode name (or the file id when parsing failed early)
   Status status = Status::Added;
   std::string error;  // one line: file, offset or line, what was expected
   int64_t episode_id = 0;

@@ -1,7 +1,7 @@
 // db: schema migration, pragmas, statements, transactions, pose chunks.
-#include <catch2/catch.hpp>
 #include <fmt/format.h>
 #include <unistd.h>
+#include <catch2/catch.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -14,7 +14,8 @@ using namespace placekb::db;
 
 namespace {
 std::string temp_db(const char* tag) {
-  auto p = std::filesystem::temp_directory_path() / fmt::format("placekb_db_test_{}_{}.db", tag, getpid());
+  auto p = std::filesystem::temp_directory_path() /
+           fmt::format("placekb_db_test_{}_{}.db", tag, getpid());
   std::filesystem::remove(p);
   std::filesystem::remove(p.string() + "-wal");
   std::filesystem::remove(p.string() + "-shm");
@@ -47,8 +48,9 @@ TEST_CASE("a new store is migrated to the current version with WAL and foreign k
   auto s2 = Store::open(path);
   CHECK(s2.schema_version() == Store::current_schema_version());
   auto ro = Store::open(path, {.read_only = true});
-  CHECK_THROWS_AS(ro.exec("INSERT INTO episodes(name, source_files, content_hash) VALUES ('x','[]','h')"),
-                  Error);
+  CHECK_THROWS_AS(
+      ro.exec("INSERT INTO episodes(name, source_files, content_hash) VALUES ('x','[]','h')"),
+      Error);
 }
 
 TEST_CASE("a rolled-back transaction leaves nothing behind") {
@@ -64,7 +66,8 @@ TEST_CASE("a rolled-back transaction leaves nothing behind") {
 
 TEST_CASE("bound parameters carry quotes and NULLs verbatim") {
   auto s = Store::open(":memory:");
-  auto ins = s.prepare("INSERT INTO episodes(name, source_files, content_hash, start_time) VALUES (?,?,?,?)");
+  auto ins = s.prepare(
+      "INSERT INTO episodes(name, source_files, content_hash, start_time) VALUES (?,?,?,?)");
   ins.bind_all(std::string("it's; DROP TABLE episodes"), "[]", "h", std::optional<double>{}).run();
   auto q = s.prepare("SELECT name, start_time FROM episodes");
   REQUIRE(q.step());
@@ -105,15 +108,15 @@ TEST_CASE("pose lookup returns the latest sample at or before t, across chunk bo
   CHECK(chunks.int64(1) == n);
 
   PoseReader r(s);
-  CHECK_FALSE(r.at(e, -0.1).has_value());            // before the first sample
-  CHECK(r.at(e, 0.0)->x == 0);                       // exactly at a sample
-  CHECK(r.at(e, 0.74)->x == 1);                      // between samples 1 (0.5) and 2 (1.0)
-  for (int i : {127, 128, 129, 255, 256, 999}) {     // around chunk boundaries
+  CHECK_FALSE(r.at(e, -0.1).has_value());         // before the first sample
+  CHECK(r.at(e, 0.0)->x == 0);                    // exactly at a sample
+  CHECK(r.at(e, 0.74)->x == 1);                   // between samples 1 (0.5) and 2 (1.0)
+  for (int i : {127, 128, 129, 255, 256, 999}) {  // around chunk boundaries
     CHECK(r.at(e, 0.5 * i)->x == i);
     CHECK(r.at(e, 0.5 * i + 0.25)->x == i);
   }
-  CHECK(r.at(e, 1e9)->x == n - 1);                   // after the last: the last
-  auto seg = r.range(e, 63.9, 65.1);                 // samples 128 (64.0), 129, 130 (65.0)
+  CHECK(r.at(e, 1e9)->x == n - 1);    // after the last: the last
+  auto seg = r.range(e, 63.9, 65.1);  // samples 128 (64.0), 129, 130 (65.0)
   REQUIRE(seg.size() == 3);
   CHECK(seg.front().x == 128);
   CHECK(seg.back().x == 130);

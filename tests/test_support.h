@@ -1,9 +1,9 @@
 // Helpers shared by the Catch2 tests.
 #pragma once
 
-#include <catch2/catch.hpp>
 #include <fmt/format.h>
 #include <unistd.h>
+#include <catch2/catch.hpp>
 
 #include <cstdlib>
 #include <filesystem>
