@@ -4,7 +4,7 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPLACEKB_WERROR=ON
 
-.PHONY: all deps configure build test demo format clean
+.PHONY: all deps configure build test test-asan demo format clean
 
 all: build
 
@@ -19,6 +19,14 @@ build: configure
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The whole suite, plunit included, under AddressSanitizer + UBSan. The plunit tests
+# preload the ASan runtime into swipl (see tests/CMakeLists.txt).
+test-asan: deps
+	@cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DPLACEKB_WERROR=ON -DPLACEKB_SANITIZE=ON >/dev/null
+	@cmake --build build-asan -j $(JOBS)
+	@cd build-asan && UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
+	  ctest --output-on-failure -j $(JOBS)
 
 demo: build
 	@bash scripts/demo.sh $(BUILD)

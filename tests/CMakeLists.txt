@@ -26,6 +26,17 @@ foreach(src ${PLACEKB_TEST_SOURCES})
     ENVIRONMENT "PLACEKB_SHARED_DATA=${PLACEKB_SHARED_DATA}")
 endforeach()
 
+# Under ASan the foreign library needs the sanitizer runtime loaded before swipl's own
+# allocations: preload it into swipl (and only there, not into python used by tests).
+set(PLACEKB_PLUNIT_PRELOAD "")
+if(PLACEKB_SANITIZE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+    OUTPUT_VARIABLE _asan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
+    OUTPUT_VARIABLE _ubsan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(PLACEKB_PLUNIT_PRELOAD "LD_PRELOAD=${_asan}:${_ubsan};ASAN_OPTIONS=detect_leaks=0")
+endif()
+
 file(GLOB PLACEKB_PLUNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prolog/*_test.pl)
 foreach(src ${PLACEKB_PLUNIT_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -33,5 +44,5 @@ foreach(src ${PLACEKB_PLUNIT_SOURCES})
     COMMAND ${SWIPL} -q -p library=${CMAKE_SOURCE_DIR}/prolog -p foreign=${CMAKE_BINARY_DIR}/lib
             -g "load_test_files([]),run_tests" -t halt ${src})
   set_tests_properties(plunit_${name} PROPERTIES SKIP_RETURN_CODE 77
-    ENVIRONMENT "PLACEKB_SHARED_DATA=${PLACEKB_SHARED_DATA};PLACEKB_BUILD_DIR=${CMAKE_BINARY_DIR};PLACEKB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+    ENVIRONMENT "PLACEKB_SHARED_DATA=${PLACEKB_SHARED_DATA};PLACEKB_BUILD_DIR=${CMAKE_BINARY_DIR};PLACEKB_SOURCE_DIR=${CMAKE_SOURCE_DIR};${PLACEKB_PLUNIT_PRELOAD}")
 endforeach()
