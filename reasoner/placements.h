@@ -75,4 +75,29 @@ size_t extract_placements(const db::Store& store, int64_t episode_id);
 // Returns how many episodes were processed.
 size_t refresh_placements(const db::Store& store);
 
+namespace detail {
+// The filtered, ordered placements query that list_placements and export_csv share.
+// `select` is the column list over `placements p LEFT JOIN episodes ep`; nullopt when
+// the filter's type resolves to nothing (no rows).
+std::optional<db::Statement> query_placements(const db::Store& store, const PlacementFilter& f,
+                                              std::string_view select);
+}  // namespace detail
+
+// A write scope that nests: BEGIN IMMEDIATE (db::Transaction) when the connection is in
+// autocommit mode, else a SAVEPOINT inside the caller's transaction. Rolls back what it
+// wrote unless commit() ran.
+class WriteScope {
+ public:
+  explicit WriteScope(const db::Store& store);
+  ~WriteScope();
+  WriteScope(const WriteScope&) = delete;
+  WriteScope& operator=(const WriteScope&) = delete;
+  void commit();
+
+ private:
+  const db::Store& store_;
+  std::optional<db::Transaction> tx_;
+  bool done_ = false;
+};
+
 }  // namespace placekb::reasoner
