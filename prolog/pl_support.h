@@ -88,10 +88,10 @@ inline bool check(int rc) {
 std::string get_text(term_t t);
 // nullopt when t is unbound.
 std::optional<std::string> get_opt_text(term_t t);
-double get_number(term_t t);                  // integer or float, type_error(number, X)
+double get_number(term_t t);  // integer or float, type_error(number, X)
 std::optional<double> get_opt_number(term_t t);
-int64_t get_int64(term_t t);                  // type_error(integer, X)
-bool get_bool(term_t t);                      // true/false/on/off, type_error(bool, X)
+int64_t get_int64(term_t t);  // type_error(integer, X)
+bool get_bool(term_t t);      // true/false/on/off, type_error(bool, X)
 // A list of texts, or a single text as a one-element list.
 std::vector<std::string> get_text_list(term_t t);
 // A type name given as 'GraspingSomething', knowrob:'GraspingSomething' (any prefix),
@@ -106,8 +106,12 @@ inline bool unify_atom(term_t t, std::string_view s) {
 inline bool unify_string(term_t t, std::string_view s) {
   return check(PL_unify_chars(t, PL_STRING | REP_UTF8, s.size(), s.data()));
 }
-inline bool unify_float(term_t t, double v) { return check(PL_unify_float(t, v)); }
-inline bool unify_int64(term_t t, int64_t v) { return check(PL_unify_int64(t, v)); }
+inline bool unify_float(term_t t, double v) {
+  return check(PL_unify_float(t, v));
+}
+inline bool unify_int64(term_t t, int64_t v) {
+  return check(PL_unify_int64(t, v));
+}
 // The atom 'NIL' for a missing value (the thesis CSV's convention), else the number.
 bool unify_opt_float(term_t t, const std::optional<double>& v);
 bool unify_opt_atom(term_t t, const std::optional<std::string>& v);

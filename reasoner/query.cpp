@@ -1,0 +1,391 @@
+#include "reasoner/query.h"
+
+#include <fmt/format.h>
+#include <sqlite3.h>
+
+#include <cmath>
+#include <utility>
+
+namespace placekb::reasoner {
+
+std::string local_type_name(std::string_view type) {
+  // A full IRI: the fragment, else the last path segment.
+  if (auto hash = type.rfind('#'); hash != std::string_view::npos) {
+    return std::string(type.substr(hash + 1));
+  }
+  if (type.find("://") != std::string_view::npos) {
+    auto slash = type.rfind('/');
+    return std::string(type.substr(slash + 1));
+  }
+  // A prefixed name 'knowrob:GraspingSomething'.
+  if (auto colon = type.rfind(':'); colon != std::string_view::npos) {
+    return std::string(type.substr(colon + 1));
+  }
+  return std::string(type);
+}
+
+// ---- Session ------------------------------------------------------------------------
+
+namespace {
+constexpr size_t kMaxIdlePerSql = 8;  // nested uses of one query beyond this re-prepare
+}
+
+Session::Lease::~Lease() {
+  give_back();
+}
+
+Session::Lease::Lease(Lease&& o) noexcept
+    : session_(std::exchange(o.session_, nullptr)), key_(o.key_), st_(std::move(o.st_)) {}
+
+Session::Lease& Session::Lease::operator=(Lease&& o) noexcept {
+  if (this != &o) {
+    give_back();
+    session_ = std::exchange(o.session_, nullptr);
+    key_ = o.key_;
+    st_ = std::move(o.st_);
+  }
+  return *this;
+}
+
+void Session::Lease::give_back() noexcept {
+  if (!session_ || !st_) return;
+  st_.reset();
+  try {
+    auto& idle = session_->pool_[*key_];
+    if (idle.size() < kMaxIdlePerSql) idle.push_back(std::move(st_));
+  } catch (...) {
+    // Out of memory while pooling: the statement is simply finalized.
+  }
+  session_ = nullptr;
+  st_ = db::Statement();
+}
+
+Session::Lease Session::acquire(const std::string& sql) {
+  auto it = pool_.try_emplace(sql).first;
+  if (!it->second.empty()) {
+    db::Statement st = std::move(it->second.back());
+    it->second.pop_back();
+    return Lease(this, &it->first, std::move(st));
+  }
+  return Lease(this, &it->first, store_->prepare(sql));
+}
+
+size_t Session::pooled_statements() const {
+  size_t n = 0;
+  for (const auto& [sql, v] : pool_) n += v.size();
+  return n;
+}
+
+// ---- Cursor -------------------------------------------------------------------------
+
+void Cursor::Where::add(std::string_view cond, Value v) {
+  sql += " AND ";
+  sql += cond;
+  values.push_back(std::move(v));
+}
+
+Cursor::Cursor(Session& s, const std::string& sql, const std::vector<Value>& values)
+    : st_(s.acquire(sql)) {
+  int i = 1;
+  for (const auto& v : values) {
+    if (const auto* str = std::get_if<std::string>(&v)) {
+      st_->bind(i++, *str);
+    } else {
+      st_->bind(i++, std::get<double>(v));
+    }
+  }
+}
+
+// ---- episodes -----------------------------------------------------------------------
+
+namespace {
+template <class W>
+W episode_where(const std::optional<std::string>& name) {
+  W w;
+  if (name) w.add("ep.name = ?", *name);
+  return w;
+}
+}  // namespace
+
+EpisodeCursor::EpisodeCursor(Session& s, const std::optional<std::string>& name)
+    : EpisodeCursor(s, episode_where<Where>(name)) {}
+
+EpisodeCursor::EpisodeCursor(Session& s, Where w)
+    : Cursor(s,
+             "SELECT ep.name,"
+             " coalesce(ep.start_time, (SELECT min(e.start_time) FROM events e"
+             "                          WHERE e.episode_id = ep.id)),"
+             " coalesce(ep.end_time, (SELECT max(e.end_time) FROM events e"
+             "                        WHERE e.episode_id = ep.id)),"
+             " ep.id FROM episodes ep WHERE 1" +
+                 w.sql + " ORDER BY ep.id",
+             w.values) {}
+
+// ---- events -------------------------------------------------------------------------
+
+namespace {
+template <class W>
+W event_where(const EventFilter& f) {
+  W w;
+  if (f.episode) w.add("ep.name = ?", *f.episode);
+  if (f.event) w.add("ev.name = ?", *f.event);
+  if (f.type) w.add("ev.type = ?", local_type_name(*f.type));
+  if (f.start) w.add("ev.start_time = ?", *f.start);
+  if (f.end) w.add("ev.end_time = ?", *f.end);
+  if (f.from) w.add("(ev.end_time IS NULL OR ev.end_time >= ?)", *f.from);
+  if (f.to) w.add("ev.start_time <= ?", *f.to);
+  return w;
+}
+}  // namespace
+
+EventCursor::EventCursor(Session& s, const EventFilter& f)
+    : EventCursor(s, event_where<Where>(f)) {}
+
+EventCursor::EventCursor(Session& s, Where w)
+    : Cursor(s,
+             "SELECT ep.name, ev.name, ev.type, ev.start_time, ev.end_time, ev.pk"
+             " FROM events ev JOIN episodes ep ON ep.id = ev.episode_id WHERE 1" +
+                 w.sql + " ORDER BY ev.episode_id, ev.start_time, ev.pk",
+             w.values) {}
+
+// ---- participants -------------------------------------------------------------------
+
+std::string_view role_name(Role r) {
+  switch (r) {
+    case Role::ObjectActedOn:
+      return "objectActedOn";
+    case Role::PerformedBy:
+      return "performedBy";
+    case Role::InContact:
+      return "inContact";
+    case Role::IsSupported:
+      return "isSupported";
+    case Role::IsSupporting:
+      return "isSupporting";
+  }
+  return "";
+}
+
+namespace {
+template <class W>
+W participant_where(const ParticipantFilter& f) {
+  W w;
+  w.add("p.role = ?", std::string(role_name(f.role)));
+  if (f.episode) w.add("ep.name = ?", *f.episode);
+  if (f.event) w.add("ev.name = ?", *f.event);
+  if (f.event_type) w.add("ev.type = ?", local_type_name(*f.event_type));
+  if (f.entity) w.add("en.name = ?", *f.entity);
+  if (f.entity_class) w.add("en.class = ?", local_type_name(*f.entity_class));
+  return w;
+}
+}  // namespace
+
+ParticipantCursor::ParticipantCursor(Session& s, const ParticipantFilter& f)
+    : ParticipantCursor(s, participant_where<Where>(f)) {}
+
+ParticipantCursor::ParticipantCursor(Session& s, Where w)
+    : Cursor(s,
+             "SELECT ep.name, ev.name, en.name, en.class FROM event_participants p"
+             " JOIN events ev ON ev.pk = p.event_pk JOIN entities en ON en.pk = p.entity_pk"
+             " JOIN episodes ep ON ep.id = ev.episode_id WHERE 1" +
+                 w.sql,
+             w.values) {}
+
+// ---- contacts -----------------------------------------------------------------------
+
+namespace {
+template <class W>
+W contact_where(const ContactFilter& f) {
+  W w;
+  if (f.episode) w.add("ep.name = ?", *f.episode);
+  if (f.event) w.add("ev.name = ?", *f.event);
+  if (f.a) w.add("a.name = ?", *f.a);
+  if (f.b) w.add("b.name = ?", *f.b);
+  return w;
+}
+}  // namespace
+
+ContactCursor::ContactCursor(Session& s, const ContactFilter& f)
+    : ContactCursor(s, contact_where<Where>(f)) {}
+
+ContactCursor::ContactCursor(Session& s, Where w)
+    : Cursor(s,
+             "SELECT ep.name, ev.name, a.name, b.name, ev.start_time, ev.end_time"
+             " FROM event_participants pa"
+             " JOIN event_participants pb ON pb.event_pk = pa.event_pk"
+             "  AND pb.role = 'inContact' AND pb.ord <> pa.ord"
+             " JOIN events ev ON ev.pk = pa.event_pk"
+             " JOIN entities a ON a.pk = pa.entity_pk JOIN entities b ON b.pk = pb.entity_pk"
+             " JOIN episodes ep ON ep.id = ev.episode_id"
+             " WHERE pa.role = 'inContact'" +
+                 w.sql + " ORDER BY ev.episode_id, ev.start_time, ev.pk, pa.ord, pb.ord",
+             w.values) {}
+
+// ---- supports -----------------------------------------------------------------------
+
+namespace {
+template <class W>
+W support_where(const SupportFilter& f) {
+  W w;
+  if (f.episode) w.add("ep.name = ?", *f.episode);
+  if (f.object) w.add("o.name = ?", *f.object);
+  if (f.surface) w.add("su.name = ?", *f.surface);
+  if (f.start) w.add("ev.start_time = ?", *f.start);
+  if (f.end) w.add("ev.end_time = ?", *f.end);
+  return w;
+}
+}  // namespace
+
+SupportCursor::SupportCursor(Session& s, const SupportFilter& f)
+    : SupportCursor(s, support_where<Where>(f)) {}
+
+SupportCursor::SupportCursor(Session& s, Where w)
+    : Cursor(s,
+             "SELECT ep.name, ev.name, o.name, su.name, ev.start_time, ev.end_time"
+             " FROM event_participants po"
+             " JOIN event_participants ps ON ps.event_pk = po.event_pk"
+             "  AND ps.role = 'isSupporting'"
+             " JOIN events ev ON ev.pk = po.event_pk"
+             " JOIN entities o ON o.pk = po.entity_pk JOIN entities su ON su.pk = ps.entity_pk"
+             " JOIN episodes ep ON ep.id = ev.episode_id"
+             " WHERE po.role = 'isSupported'" +
+                 w.sql + " ORDER BY ev.episode_id, ev.start_time, ev.pk",
+             w.values) {}
+
+// ---- types --------------------------------------------------------------------------
+
+namespace {
+template <class W>
+W type_where(const TypeFilter& f, const char* table, const char* type_col) {
+  W w;
+  if (f.episode) w.add("ep.name = ?", *f.episode);
+  if (f.instance) w.add(fmt::format("{}.name = ?", table), *f.instance);
+  if (f.type) w.add(fmt::format("{}.{} = ?", table, type_col), local_type_name(*f.type));
+  return w;
+}
+}  // namespace
+
+TypeCursor::TypeCursor(Session& s, const TypeFilter& f)
+    : TypeCursor(s, type_where<Where>(f, "en", "class"), type_where<Where>(f, "ev", "type"),
+                 f.entities, f.events) {}
+
+namespace {
+std::string type_sql(const std::string& ent_where, const std::string& ev_where, bool ent, bool ev) {
+  std::string a =
+      "SELECT en.name, en.class, ep.name FROM entities en"
+      " JOIN episodes ep ON ep.id = en.episode_id WHERE 1" +
+      ent_where;
+  std::string b =
+      "SELECT ev.name, ev.type, ep.name FROM events ev"
+      " JOIN episodes ep ON ep.id = ev.episode_id WHERE 1" +
+      ev_where;
+  if (ent && ev) return a + " UNION ALL " + b;
+  if (ent) return a;
+  if (ev) return b;
+  return "SELECT NULL, NULL, NULL WHERE 0";
+}
+
+std::vector<Cursor::Value> concat(std::vector<Cursor::Value> a, const std::vector<Cursor::Value>& b,
+                                  bool with_a, bool with_b) {
+  if (!with_a) a.clear();
+  if (with_b) a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+}  // namespace
+
+TypeCursor::TypeCursor(Session& s, Where ent, Where ev, bool with_ent, bool with_ev)
+    : Cursor(s, type_sql(ent.sql, ev.sql, with_ent, with_ev),
+             concat(ent.values, ev.values, with_ent, with_ev)) {}
+
+// ---- poses --------------------------------------------------------------------------
+
+PoseQuery::PoseQuery(const db::Store& store)
+    : reader_(store),
+      episode_(store.prepare("SELECT id FROM episodes WHERE name = ?")),
+      entity_(store.prepare("SELECT pk FROM entities WHERE episode_id = ? AND name = ?")) {}
+
+std::optional<int64_t> PoseQuery::episode_id(std::string_view episode) {
+  episode_.bind(1, episode);
+  std::optional<int64_t> id;
+  if (episode_.step()) id = episode_.int64(0);
+  episode_.reset();
+  return id;
+}
+
+std::optional<int64_t> PoseQuery::entity_pk(int64_t episode_id, std::string_view actor) {
+  entity_.bind(1, episode_id).bind(2, actor);
+  std::optional<int64_t> pk;
+  if (entity_.step()) pk = entity_.int64(0);
+  entity_.reset();
+  return pk;
+}
+
+std::vector<db::PoseSample> PoseQuery::trajectory(int64_t entity_pk, double start, double end,
+                                                  double dt) {
+  if (!(dt > 0)) throw Error(Error::Kind::InvalidArgument, "trajectory step must be positive");
+  std::vector<db::PoseSample> out;
+  if (!(end >= start)) return out;
+  const double steps = std::floor((end - start) / dt + 1e-9);
+  if (steps > 1e8) {
+    throw Error(Error::Kind::InvalidArgument,
+                fmt::format("trajectory of {} samples is too long; use a larger step", steps));
+  }
+  const auto n = static_cast<size_t>(steps) + 1;
+  std::optional<db::PoseSample> cur = reader_.at(entity_pk, start);
+  std::vector<db::PoseSample> samples = reader_.range(entity_pk, start, end + dt * 1e-9);
+  size_t j = 0;
+  out.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    const double t = start + static_cast<double>(i) * dt;
+    while (j < samples.size() && samples[j].t <= t) cur = samples[j++];
+    if (!cur) continue;
+    db::PoseSample s = *cur;
+    s.t = t;
+    out.push_back(s);
+  }
+  return out;
+}
+
+PoseQuery::Lookup PoseQuery::lookup(std::string_view episode, std::string_view actor) {
+  unsigned version = 0;
+  sqlite3_file_control(sqlite3_db_handle(episode_.get()), "main", SQLITE_FCNTL_DATA_VERSION,
+                       &version);
+  if (have_last_ && version == last_version_ && episode == last_episode_ && actor == last_actor_) {
+    return {true, last_pk_};
+  }
+  auto ep = episode_id(episode);
+  if (!ep) return {};
+  auto pk = entity_pk(*ep, actor);
+  if (!pk) return {true, std::nullopt};
+  last_episode_.assign(episode);
+  last_actor_.assign(actor);
+  last_episode_id_ = *ep;
+  last_pk_ = *pk;
+  last_version_ = version;
+  have_last_ = true;
+  return {true, pk};
+}
+
+int64_t PoseQuery::resolve(std::string_view episode, std::string_view actor) {
+  Lookup l = lookup(episode, actor);
+  if (!l.episode_found) {
+    throw Error(Error::Kind::NotFound, fmt::format("unknown episode '{}'", episode));
+  }
+  if (!l.pk) {
+    throw Error(Error::Kind::NotFound,
+                fmt::format("unknown actor '{}' in episode '{}'", actor, episode));
+  }
+  return *l.pk;
+}
+
+std::optional<db::PoseSample> PoseQuery::actor_pose(std::string_view episode,
+                                                    std::string_view actor, double t) {
+  return reader_.at(resolve(episode, actor), t);
+}
+
+std::vector<db::PoseSample> PoseQuery::actor_traj(std::string_view episode, std::string_view actor,
+                                                  double start, double end, double dt) {
+  return trajectory(resolve(episode, actor), start, end, dt);
+}
+
+}  // namespace placekb::reasoner

@@ -1,0 +1,259 @@
+// placekb::reasoner — KnowRob / knowrob_robcog style queries over the store (SPEC §6).
+//
+// Queries are lazy cursors: a cursor holds one prepared statement whose WHERE clause
+// contains exactly the filters that were given (bound Prolog arguments become SQL
+// parameters), and next() steps it one row at a time. The Prolog layer keeps a cursor
+// in a nondeterministic predicate's foreign context and destroys it on cut.
+//
+// Statements come from a Session's pool and go back to it when the cursor dies, so
+// repeated queries do not re-prepare SQL. A Session belongs to one thread, like its
+// db::Store; the store must outlive the session, the session its cursors.
+//
+// Names: episodes by episodes.name (u_0), events and entities by their log names
+// (GraspingSomething_n58J, Bowl_2Ngr); types by local name (GraspingSomething), see
+// local_type_name(). Names are unique within an episode; a name that occurs in two
+// episodes gives one row per episode.
+//
+// Accessors returning string_view are valid until the next call of next().
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <variant>
+#include <vector>
+
+#include "db/poses.h"
+#include "db/store.h"
+
+namespace placekb::reasoner {
+
+// The local name of a type given as 'GraspingSomething', 'knowrob:GraspingSomething'
+// or a full IRI ('http://knowrob.org/kb/knowrob.owl#GraspingSomething', or '.../X'
+// without a fragment): what events.type and entities.class hold.
+std::string local_type_name(std::string_view type);
+
+// Prepared statements keyed by their SQL, reused across cursors of one connection.
+class Session {
+ public:
+  explicit Session(const db::Store& store) : store_(&store) {}
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  const db::Store& store() const { return *store_; }
+
+  // A statement on loan from the pool; returned (reset, bindings cleared) on destruction.
+  class Lease {
+   public:
+    Lease() = default;
+    Lease(Session* s, const std::string* key, db::Statement st)
+        : session_(s), key_(key), st_(std::move(st)) {}
+    ~Lease();
+    Lease(Lease&& o) noexcept;
+    Lease& operator=(Lease&& o) noexcept;
+    db::Statement& operator*() { return st_; }
+    db::Statement* operator->() { return &st_; }
+
+   private:
+    void give_back() noexcept;
+    Session* session_ = nullptr;
+    const std::string* key_ = nullptr;
+    db::Statement st_;
+  };
+
+  Lease acquire(const std::string& sql);
+  size_t pooled_statements() const;  // idle statements held by the pool
+
+ private:
+  const db::Store* store_;
+  std::unordered_map<std::string, std::vector<db::Statement>> pool_;
+};
+
+// Shared machinery: a statement plus the filter values bound into it.
+class Cursor {
+ public:
+  virtual ~Cursor() = default;
+  Cursor(const Cursor&) = delete;
+  Cursor& operator=(const Cursor&) = delete;
+  // Steps to the next row; false when there is none.
+  bool next() { return st_->step(); }
+
+  // A WHERE-clause fragment and the values for its placeholders.
+  using Value = std::variant<std::string, double>;
+  struct Where {
+    std::string sql;
+    std::vector<Value> values;
+    void add(std::string_view cond, Value v);  // " AND cond" with one '?' placeholder
+  };
+
+ protected:
+  Cursor(Session& s, const std::string& sql, const std::vector<Value>& values);
+  db::Statement& st() { return *st_; }
+  const db::Statement& st() const { return const_cast<Cursor*>(this)->st(); }
+
+ private:
+  Session::Lease st_;
+};
+
+// ep_inst/1, ep_start_end_time/3. Start/end are the episode's, else its events' extent.
+class EpisodeCursor : public Cursor {
+ public:
+  explicit EpisodeCursor(Session& s, const std::optional<std::string>& name = {});
+  std::string_view name() const { return st().text_view(0); }
+  std::optional<double> start() const { return st().opt_real(1); }
+  std::optional<double> end() const { return st().opt_real(2); }
+  int64_t id() const { return st().int64(3); }
+
+ private:
+  EpisodeCursor(Session& s, Where w);
+};
+
+struct EventFilter {
+  std::optional<std::string> episode, event;
+  std::optional<std::string> type;   // any form local_type_name() accepts
+  std::optional<double> start, end;  // exact times
+  // Only events overlapping [from, to] (closed; a NULL end is open-ended).
+  std::optional<double> from, to;
+};
+
+// u_occurs/4,5 and event_type/2: events in (episode, start time) order.
+class EventCursor : public Cursor {
+ public:
+  explicit EventCursor(Session& s, const EventFilter& f = {});
+  std::string_view episode() const { return st().text_view(0); }
+  std::string_view name() const { return st().text_view(1); }
+  std::string_view type() const { return st().text_view(2); }
+  std::optional<double> start() const { return st().opt_real(3); }
+  std::optional<double> end() const { return st().opt_real(4); }
+  int64_t pk() const { return st().int64(5); }
+
+ private:
+  EventCursor(Session& s, Where w);
+};
+
+enum class Role { ObjectActedOn, PerformedBy, InContact, IsSupported, IsSupporting };
+std::string_view role_name(Role r);  // as stored: "objectActedOn", ...
+
+struct ParticipantFilter {
+  Role role = Role::ObjectActedOn;
+  std::optional<std::string> episode, event, event_type;
+  std::optional<std::string> entity;
+  std::optional<std::string> entity_class;  // any form local_type_name() accepts
+};
+
+// object_acted_on/2, acted_on/2 (entity_class), performed_by/2.
+class ParticipantCursor : public Cursor {
+ public:
+  explicit ParticipantCursor(Session& s, const ParticipantFilter& f);
+  std::string_view episode() const { return st().text_view(0); }
+  std::string_view event() const { return st().text_view(1); }
+  std::string_view entity() const { return st().text_view(2); }
+  std::string_view entity_class() const { return st().text_view(3); }
+
+ private:
+  ParticipantCursor(Session& s, Where w);
+};
+
+struct ContactFilter {
+  std::optional<std::string> episode, event, a, b;
+};
+
+// in_contact/3: inContact is symmetric, so each pair of an event's inContact
+// participants appears in both orders (A, B) and (B, A).
+class ContactCursor : public Cursor {
+ public:
+  explicit ContactCursor(Session& s, const ContactFilter& f = {});
+  std::string_view episode() const { return st().text_view(0); }
+  std::string_view event() const { return st().text_view(1); }
+  std::string_view a() const { return st().text_view(2); }
+  std::string_view b() const { return st().text_view(3); }
+  std::optional<double> start() const { return st().opt_real(4); }
+  std::optional<double> end() const { return st().opt_real(5); }
+
+ private:
+  ContactCursor(Session& s, Where w);
+};
+
+struct SupportFilter {
+  std::optional<std::string> episode, object, surface;
+  std::optional<double> start, end;  // exact times
+};
+
+// supported_by/4: the isSupported / isSupporting pairs of events and their interval.
+class SupportCursor : public Cursor {
+ public:
+  explicit SupportCursor(Session& s, const SupportFilter& f = {});
+  std::string_view episode() const { return st().text_view(0); }
+  std::string_view event() const { return st().text_view(1); }
+  std::string_view object() const { return st().text_view(2); }
+  std::string_view surface() const { return st().text_view(3); }
+  std::optional<double> start() const { return st().opt_real(4); }
+  std::optional<double> end() const { return st().opt_real(5); }
+
+ private:
+  SupportCursor(Session& s, Where w);
+};
+
+struct TypeFilter {
+  std::optional<std::string> episode, instance;
+  std::optional<std::string> type;  // any form local_type_name() accepts
+  bool entities = true, events = true;
+};
+
+// obj_type/2: entities with their class, then events with their type.
+class TypeCursor : public Cursor {
+ public:
+  explicit TypeCursor(Session& s, const TypeFilter& f = {});
+  std::string_view instance() const { return st().text_view(0); }
+  std::string_view type() const { return st().text_view(1); }
+  std::string_view episode() const { return st().text_view(2); }
+
+ private:
+  TypeCursor(Session& s, Where entities, Where events, bool with_entities, bool with_events);
+};
+
+// actor_pose / actor_traj. Keeps its statements (and the last actor resolved), so keep
+// one PoseQuery per thread for many calls.
+class PoseQuery {
+ public:
+  explicit PoseQuery(const db::Store& store);
+  std::optional<int64_t> episode_id(std::string_view episode);
+  std::optional<int64_t> entity_pk(int64_t episode_id, std::string_view actor);
+  // The latest sample at or before t.
+  std::optional<db::PoseSample> at(int64_t entity_pk, double t) { return reader_.at(entity_pk, t); }
+  // One sample per t_i = start + i*dt (i = 0, 1, ... while t_i <= end, with a relative
+  // tolerance of 1e-9 dt), each the latest sample at or before t_i, with t set to t_i.
+  // Times before the actor's first sample are left out. REQUIRES: dt > 0.
+  std::vector<db::PoseSample> trajectory(int64_t entity_pk, double start, double end, double dt);
+
+  // Resolves an actor by name (cached, see below).
+  struct Lookup {
+    bool episode_found = false;
+    std::optional<int64_t> pk;  // set when both episode and actor exist
+  };
+  Lookup lookup(std::string_view episode, std::string_view actor);
+
+  // By name: Error(NotFound) for an unknown episode or actor (the message says which).
+  std::optional<db::PoseSample> actor_pose(std::string_view episode, std::string_view actor,
+                                           double t);
+  std::vector<db::PoseSample> actor_traj(std::string_view episode, std::string_view actor,
+                                         double start, double end, double dt);
+
+ private:
+  int64_t resolve(std::string_view episode, std::string_view actor);
+  db::PoseReader reader_;
+  db::Statement episode_;
+  db::Statement entity_;
+  // Cache of the last resolved (episode, actor), valid while the database file's data
+  // version (SQLITE_FCNTL_DATA_VERSION, bumped by every commit of any connection) is
+  // unchanged: a replace-ingest changes pks under the same names.
+  std::string last_episode_, last_actor_;
+  int64_t last_episode_id_ = 0, last_pk_ = 0;
+  unsigned last_version_ = 0;
+  bool have_last_ = false;
+};
+
+}  // namespace placekb::reasoner
