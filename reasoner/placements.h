@@ -59,7 +59,7 @@ struct Placement {  // one row of the placements table
 // Every set field must match. `type` goes through resolve_type (an alias such as
 // "spoon" selects all its VR types); a type that resolves to nothing matches nothing.
 struct PlacementFilter {
-  std::optional<std::string> episode, type, kitchen, human, context, table;
+  std::optional<std::string> episode{}, type{}, kitchen{}, human{}, context{}, table{};
   bool complete_only = false;
 };
 
