@@ -1,0 +1,74 @@
+// Type aliases (SPEC §6): the thesis defaults, user aliases, and exact VR types winning.
+#include <catch2/catch.hpp>
+
+#include "db/store.h"
+#include "reasoner/aliases.h"
+#include "tests/test_support.h"
+
+using namespace placekb;
+using namespace placekb::reasoner;
+using V = std::vector<std::string>;
+
+TEST_CASE("the thesis mapping resolves, case-insensitively") {
+  auto s = db::Store::open(":memory:");
+  CHECK(resolve_type(s, "bowl") == V{"BowlLarge"});
+  CHECK(resolve_type(s, "BOWL") == V{"BowlLarge"});
+  CHECK(resolve_type(s, "SPOON") == V{"SpoonDessert", "SpoonSoup"});
+  CHECK(resolve_type(s, "knife") == V{"KnifeTable"});
+  CHECK(resolve_type(s, "plate") == V{"PlateClassic28"});
+  CHECK(resolve_type(s, "cup") == V{"Cup", "GlassRound", "GlassTall"});
+  CHECK(resolve_type(s, "breakfast-cereal") ==
+        V{"JaNougatBits", "KoellnMuesliCranberry", "KoellnMuesliKnusperHonigNuss"});
+  CHECK(resolve_type(s, "MILK") == V{"BaerenMarkeFrischeAlpenmilch38"});
+  CHECK(resolve_type(s, "bottle") == V{"HohesCOrange"});
+  CHECK(resolve_type(s, "teapot").empty());
+  CHECK(resolve_type(s, "").empty());
+
+  auto all = list_aliases(s);
+  CHECK(all.size() == 13);  // 1+2+1+1+3+3+1+1 rows in SPEC §6
+  for (const auto& a : all) CHECK(a.builtin);
+  CHECK(all.front().alias == "BOTTLE");  // ordered by alias
+}
+
+TEST_CASE("user aliases can be added and removed") {
+  auto s = db::Store::open(":memory:");
+  add_alias(s, "teller", "PlateClassic28");
+  add_alias(s, "Teller", "PlateClassic28");  // the same alias: idempotent
+  add_alias(s, "teller", "PlateSmall");
+  CHECK(resolve_type(s, "TELLER") == V{"PlateClassic28", "PlateSmall"});
+  size_t user = 0;
+  for (const auto& a : list_aliases(s)) user += a.builtin ? 0 : 1;
+  CHECK(user == 2);
+
+  remove_alias(s, "teller", "PlateSmall");
+  CHECK(resolve_type(s, "teller") == V{"PlateClassic28"});
+  remove_alias(s, "TELLER");
+  CHECK(resolve_type(s, "teller").empty());
+  CHECK_THROWS_AS(remove_alias(s, "teller"), Error);
+  CHECK_THROWS_AS(add_alias(s, "", "X"), Error);
+
+  // Users may extend or prune the builtin mapping too.
+  add_alias(s, "bowl", "BowlSmall");
+  CHECK(resolve_type(s, "bowl") == V{"BowlLarge", "BowlSmall"});
+  remove_alias(s, "Bowl", "BowlLarge");
+  CHECK(resolve_type(s, "bowl") == V{"BowlSmall"});
+}
+
+TEST_CASE("an exact stored VR type wins over an alias of that spelling") {
+  auto s = db::Store::open(":memory:");
+  // Before any Cup is stored, "Cup" is the CUP alias (matched case-insensitively).
+  CHECK(resolve_type(s, "Cup") == V{"Cup", "GlassRound", "GlassTall"});
+  s.exec("INSERT INTO episodes(id, name, source_files, content_hash) VALUES (1, 'e', '[]', 'h')");
+  s.exec("INSERT INTO entities(episode_id, name, class) VALUES (1, 'Bowl_1', 'Bowl')");
+  CHECK(resolve_type(s, "Bowl") == V{"Bowl"});       // the OWL logs' class
+  CHECK(resolve_type(s, "bowl") == V{"BowlLarge"});  // exact match is case-sensitive
+  s.exec(
+      "INSERT INTO placements(source, kitchen, human, context, table_name, type, complete) "
+      "VALUES ('x.csv', 'K', 'H', 'C', 'T', 'Cup', 0)");
+  CHECK(resolve_type(s, "Cup") == V{"Cup"});
+  s.exec(
+      "INSERT INTO models(kitchen, human, context, table_name, type, role, criterion, n, k, "
+      "fingerprint) VALUES ('K','H','C','T','Spoon','destination','bic',10,1,'f')");
+  CHECK(resolve_type(s, "Spoon") == V{"Spoon"});
+  CHECK(resolve_type(s, "spoon") == V{"SpoonDessert", "SpoonSoup"});
+}
