@@ -1,0 +1,377 @@
+#include "learner/costmap.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <set>
+
+#include "reasoner/aliases.h"
+
+namespace placekb::learner {
+
+// ---- keys ------------------------------------------------------------------------
+
+Key resolve_key(const std::vector<Key>& stored, const KeyFilter& f) {
+  auto matches = [&](const Key& k) {
+    return (!f.kitchen || *f.kitchen == k.kitchen) && (!f.human || *f.human == k.human) &&
+           (!f.context || *f.context == k.context) && (!f.table || *f.table == k.table);
+  };
+  std::vector<Key> cand;
+  for (const auto& k : stored)
+    if (matches(k)) cand.push_back(k);
+  if (cand.empty()) {
+    std::vector<std::string> given;
+    if (f.kitchen) given.push_back("kitchen " + *f.kitchen);
+    if (f.human) given.push_back("human " + *f.human);
+    if (f.context) given.push_back("context " + *f.context);
+    if (f.table) given.push_back("table " + *f.table);
+    throw Error(Error::Kind::NotFound,
+                given.empty() ? std::string("no learned models in the store (run learn first)")
+                              : fmt::format("no learned models for {}", fmt::join(given, ", ")));
+  }
+  struct Part {
+    const char* name;
+    std::string Key::*field;
+  };
+  const Part parts[] = {{"kitchen", &Key::kitchen},
+                        {"human", &Key::human},
+                        {"context", &Key::context},
+                        {"table", &Key::table}};
+  for (const auto& part : parts) {
+    std::set<std::string> values;
+    for (const auto& k : cand) values.insert(k.*part.field);
+    if (values.size() > 1) {
+      throw Error(Error::Kind::Conflict,
+                  fmt::format("ambiguous {0}: choose one of {1} (--{0} / {0}(...))", part.name,
+                              fmt::join(values, ", ")));
+    }
+  }
+  return cand.front();
+}
+
+Key resolve_key(const db::Store& store, const KeyFilter& filter) {
+  return resolve_key(stored_keys(store), filter);
+}
+
+// ---- surfaces --------------------------------------------------------------------
+
+namespace {
+
+std::optional<Box> surface_row(const db::Store& store, const std::string& kitchen,
+                               const std::string& name) {
+  auto st = store.prepare(
+      "SELECT x, y, qx, qy, qz, qw, sx, sy FROM surfaces WHERE kitchen = ? AND name = ?");
+  st.bind_all(kitchen, name);
+  if (!st.step()) return std::nullopt;
+  const double x = st.real(0), y = st.real(1);
+  const double qx = st.real(2), qy = st.real(3), qz = st.real(4), qw = st.real(5);
+  const double yaw = std::atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz));
+  const double hx = st.real(6) / 2, hy = st.real(7) / 2;
+  const double c = std::abs(std::cos(yaw)), s = std::abs(std::sin(yaw));
+  const double ex = c * hx + s * hy, ey = s * hx + c * hy;
+  return Box{x - ex, y - ey, x + ex, y + ey};
+}
+
+}  // namespace
+
+std::optional<Box> surface_extent(const db::Store& store, const std::string& kitchen,
+                                  const std::string& name) {
+  if (auto b = surface_row(store, kitchen, name)) return b;
+  // An entity name such as IslandArea_a1B2 falls back to its class, IslandArea.
+  auto us = name.rfind('_');
+  if (us != std::string::npos && us > 0) return surface_row(store, kitchen, name.substr(0, us));
+  return std::nullopt;
+}
+
+void set_surface(const db::Store& store, const std::string& kitchen, const std::string& name,
+                 double x, double y, double z, double yaw, double sx, double sy, double sz) {
+  if (kitchen.empty() || name.empty())
+    throw Error(Error::Kind::InvalidArgument, "surface kitchen and name must not be empty");
+  if (!(sx > 0) || !(sy > 0) || !(sz >= 0))
+    throw Error(Error::Kind::InvalidArgument,
+                fmt::format("surface size must be positive, not {} x {} x {}", sx, sy, sz));
+  auto st = store.prepare(
+      "INSERT OR REPLACE INTO surfaces(kitchen, name, x, y, z, qx, qy, qz, qw, sx, sy, sz) "
+      "VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
+  st.bind_all(kitchen, name, x, y, z, 0.0, 0.0, std::sin(yaw / 2), std::cos(yaw / 2), sx, sy, sz);
+  st.run();
+}
+
+// ---- small helpers ---------------------------------------------------------------
+
+Weights parse_weights(std::string_view s) {
+  if (s == "learned") return Weights::Learned;
+  if (s == "uniform") return Weights::Uniform;
+  throw Error(Error::Kind::InvalidArgument,
+              fmt::format("weights must be learned or uniform, not '{}'", s));
+}
+
+const char* weights_name(Weights w) {
+  return w == Weights::Learned ? "learned" : "uniform";
+}
+
+const char* rule_name(CostmapRule r) {
+  switch (r) {
+    case CostmapRule::Cut:
+      return "cut";
+    case CostmapRule::Relation:
+      return "relation";
+    case CostmapRule::Empty:
+      break;
+  }
+  return "empty";
+}
+
+double normal_density(const Eigen::Vector2d& p, const Eigen::Vector2d& mean,
+                      const Eigen::Matrix2d& cov) {
+  const double a = cov(0, 0), b = cov(0, 1), c = cov(1, 1);
+  const double det = a * c - b * b;
+  if (!(det > 0)) return 0;
+  const double dx = p.x() - mean.x(), dy = p.y() - mean.y();
+  const double q = (c * dx * dx - 2 * b * dx * dy + a * dy * dy) / det;
+  return std::exp(-0.5 * q) / (2 * std::numbers::pi * std::sqrt(det));
+}
+
+double mixture_density(const std::vector<Component>& components, const Eigen::Vector2d& p) {
+  double sum = 0;
+  for (const auto& c : components) sum += c.weight * normal_density(p, c.mean, c.cov);
+  return sum;
+}
+
+namespace {
+
+// The component with the highest posterior at p; -1 for a model without components.
+int covered_component(const Model& m, double x, double y) {
+  int best = -1;
+  double best_v = -1;
+  const Eigen::Vector2d p(x, y);
+  for (const auto& c : m.components) {
+    const double v = c.weight * normal_density(p, c.mean, c.cov);
+    if (v > best_v || (v == best_v && c.index < best)) {
+      best_v = v;
+      best = c.index;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+// ---- the engine ------------------------------------------------------------------
+
+struct CostmapEngine::Cache {
+  std::optional<std::vector<Key>> keys;
+  bool models_loaded = false;
+  std::map<std::tuple<Key, std::string, Role>, Model> models;
+  std::map<std::tuple<Key, std::string, std::string>, std::vector<Relation>> relations;
+  std::map<std::string, std::vector<std::string>> resolved;
+  std::map<std::pair<std::string, std::string>, std::optional<Box>> surfaces;
+};
+
+CostmapEngine::CostmapEngine(const db::Store& store)
+    : store_(store), data_version_(store.prepare("PRAGMA data_version")), cache_(new Cache) {}
+
+CostmapEngine::~CostmapEngine() = default;
+
+void CostmapEngine::revalidate() {
+  // data_version changes when another connection commits; total_changes when this one
+  // writes. Either drops every cached row.
+  data_version_.reset();
+  int64_t dv = data_version_.step() ? data_version_.int64(0) : -1;
+  data_version_.reset();
+  int64_t ch = sqlite3_total_changes64(store_.handle());
+  if (dv != seen_data_version_ || ch != seen_changes_) {
+    cache_ = std::make_unique<Cache>();
+    seen_data_version_ = dv;
+    seen_changes_ = ch;
+  }
+}
+
+const Model* CostmapEngine::model(const Key& key, const std::string& type, Role role) {
+  if (!cache_->models_loaded) {
+    for (auto& m : load_models(store_)) {
+      auto k = std::make_tuple(m.key, m.type, m.role);
+      cache_->models.emplace(std::move(k), std::move(m));
+    }
+    cache_->models_loaded = true;
+  }
+  auto it = cache_->models.find(std::make_tuple(key, type, role));
+  return it == cache_->models.end() ? nullptr : &it->second;
+}
+
+const std::vector<Relation>& CostmapEngine::relations(const Key& key, const std::string& a,
+                                                      const std::string& b) {
+  auto k = std::make_tuple(key, a, b);
+  auto it = cache_->relations.find(k);
+  if (it == cache_->relations.end())
+    it = cache_->relations.emplace(std::move(k), load_relations(store_, key, a, b)).first;
+  return it->second;
+}
+
+const std::vector<std::string>& CostmapEngine::resolve(const std::string& name) {
+  auto it = cache_->resolved.find(name);
+  if (it == cache_->resolved.end())
+    it = cache_->resolved.emplace(name, reasoner::resolve_type(store_, name)).first;
+  return it->second;
+}
+
+Key CostmapEngine::resolve_key(const KeyFilter& filter) {
+  revalidate();
+  if (!cache_->keys) cache_->keys = stored_keys(store_);
+  return learner::resolve_key(*cache_->keys, filter);
+}
+
+std::string CostmapEngine::resolve_queried(const std::string& name, const Key& key, Role role) {
+  const auto& types = resolve(name);
+  if (types.empty()) throw Error(Error::Kind::NotFound, fmt::format("unknown type {}", name));
+  const Model* best = nullptr;
+  for (const auto& t : types) {  // name order, so a strict > keeps the first on ties
+    const Model* m = model(key, t, role);
+    if (m && (!best || m->n > best->n)) best = m;
+  }
+  if (!best) {
+    throw Error(Error::Kind::NotFound,
+                fmt::format("no {} model for {} under {}/{}/{}/{}", role_name(role),
+                            types.size() == 1 && types[0] == name
+                                ? name
+                                : fmt::format("{} ({})", name, fmt::join(types, "|")),
+                            key.kitchen, key.human, key.context, key.table));
+  }
+  return best->type;
+}
+
+std::string CostmapEngine::symbolic_location(const std::string& type, const Key& key, Role role) {
+  revalidate();
+  const std::string t = resolve_queried(type, key, role);
+  const Model* m = model(key, t, role);
+  if (!m->symbolic_location)
+    throw Error(Error::Kind::NotFound,
+                fmt::format("the {} model of {} has no symbolic location", role_name(role), t));
+  return *m->symbolic_location;
+}
+
+Costmap CostmapEngine::query(const CostmapQuery& q) {
+  revalidate();
+  Costmap out;
+  out.key = q.key;
+  out.role = q.role;
+  out.type = resolve_queried(q.type, q.key, q.role);
+  const Model& om = *model(q.key, out.type, q.role);
+  out.surface = om.symbolic_location;
+  if (out.surface) {
+    auto sk = std::make_pair(q.key.kitchen, *out.surface);
+    auto it = cache_->surfaces.find(sk);
+    if (it == cache_->surfaces.end())
+      it = cache_->surfaces.emplace(sk, surface_extent(store_, q.key.kitchen, *out.surface)).first;
+    out.surface_box = it->second;
+  }
+
+  // Resolve every placed name to a VR type with a model, and what it covers.
+  std::set<std::string> ignored;
+  for (const auto& p : q.placed) {
+    const auto& types = resolve(p.type);
+    std::string chosen;
+    if (std::find(types.begin(), types.end(), out.type) != types.end()) {
+      chosen = out.type;
+    } else {
+      const Model* best = nullptr;
+      bool best_rel = false;
+      for (const auto& t : types) {
+        const Model* m = model(q.key, t, q.role);
+        if (!m) continue;
+        const bool rel = q.role == Role::Destination && !relations(q.key, t, out.type).empty();
+        if (!best || (rel && !best_rel) || (rel == best_rel && m->n > best->n)) {
+          best = m;
+          best_rel = rel;
+        }
+      }
+      if (best) chosen = best->type;
+    }
+    if (chosen.empty()) {
+      ignored.insert(p.type);
+      continue;
+    }
+    const Model* m = model(q.key, chosen, q.role);
+    out.placed.push_back({chosen, p.x, p.y, covered_component(*m, p.x, p.y)});
+  }
+  std::sort(out.placed.begin(), out.placed.end(), [](const auto& a, const auto& b) {
+    return std::tie(a.type, a.x, a.y, a.covers) < std::tie(b.type, b.x, b.y, b.covers);
+  });
+  out.ignored.assign(ignored.begin(), ignored.end());
+
+  std::set<int> covered_o;  // components of o covered by placed o's
+  std::set<std::string> anchors;
+  for (const auto& p : out.placed) {
+    if (p.type == out.type)
+      covered_o.insert(p.covers);
+    else
+      anchors.insert(p.type);
+  }
+
+  std::set<int> chosen;
+  // Step 2: anchors nearest first. Relations link destination components only, so a
+  // storage query is always a cut costmap.
+  if (!anchors.empty() && q.role == Role::Destination) {
+    std::vector<std::pair<double, std::string>> order;
+    for (const auto& a : anchors) {
+      const auto& rel = relations(q.key, a, out.type);
+      double d = std::numeric_limits<double>::infinity();
+      if (!rel.empty()) {
+        double sum = 0;
+        for (const auto& r : rel) sum += r.distance;
+        d = sum / static_cast<double>(rel.size());
+      }
+      order.emplace_back(d, a);
+    }
+    std::sort(order.begin(), order.end());
+    for (const auto& [d, a] : order) {
+      const auto& rel = relations(q.key, a, out.type);
+      std::set<int> free;
+      for (const auto& p : out.placed) {
+        if (p.type != a) continue;
+        for (const auto& r : rel) {
+          if (r.comp_a == p.covers && !covered_o.count(r.comp_b)) free.insert(r.comp_b);
+        }
+      }
+      if (!free.empty()) {
+        chosen = std::move(free);
+        out.rule = CostmapRule::Relation;
+        out.anchor = a;
+        break;
+      }
+    }
+  }
+  // Steps 1 and 3: the cut costmap.
+  if (out.rule != CostmapRule::Relation) {
+    for (const auto& c : om.components)
+      if (!covered_o.count(c.index)) chosen.insert(c.index);
+    out.rule = CostmapRule::Cut;
+  }
+  for (const auto& c : om.components)
+    if (chosen.count(c.index)) out.components.push_back(c);
+  if (out.components.empty()) {
+    out.rule = CostmapRule::Empty;
+    out.anchor.clear();
+    return out;
+  }
+  double total = 0;
+  for (const auto& c : out.components) total += c.weight;
+  for (auto& c : out.components) {
+    c.weight = (q.weights == Weights::Uniform || !(total > 0))
+                   ? 1.0 / static_cast<double>(out.components.size())
+                   : c.weight / total;
+  }
+  return out;
+}
+
+Costmap query_costmap(const db::Store& store, const CostmapQuery& q) {
+  CostmapEngine engine(store);
+  return engine.query(q);
+}
+
+}  // namespace placekb::learner

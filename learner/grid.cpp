@@ -1,0 +1,158 @@
+#include "learner/grid.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace placekb::learner {
+
+Box sigma_box(const std::vector<Component>& components, double sigmas) {
+  Box b;
+  bool first = true;
+  for (const auto& c : components) {
+    const double ex = sigmas * std::sqrt(std::max(c.cov(0, 0), 0.0));
+    const double ey = sigmas * std::sqrt(std::max(c.cov(1, 1), 0.0));
+    Box cb{c.mean.x() - ex, c.mean.y() - ey, c.mean.x() + ex, c.mean.y() + ey};
+    if (first) {
+      b = cb;
+      first = false;
+    } else {
+      b.xmin = std::min(b.xmin, cb.xmin);
+      b.ymin = std::min(b.ymin, cb.ymin);
+      b.xmax = std::max(b.xmax, cb.xmax);
+      b.ymax = std::max(b.ymax, cb.ymax);
+    }
+  }
+  return b;
+}
+
+Box grid_box(const Costmap& cm) {
+  Box b = sigma_box(cm.components);
+  if (cm.surface_box) {
+    Box c{std::max(b.xmin, cm.surface_box->xmin), std::max(b.ymin, cm.surface_box->ymin),
+          std::min(b.xmax, cm.surface_box->xmax), std::min(b.ymax, cm.surface_box->ymax)};
+    if (!c.empty()) return c;
+  }
+  return b;
+}
+
+namespace {
+
+// One component prepared for evaluation: density = coef * exp(-(a dx^2 + 2 b dx dy + c dy^2)/2).
+struct Prepared {
+  double mx, my, a, b, c, coef;
+};
+
+std::vector<Prepared> prepare(const std::vector<Component>& components) {
+  std::vector<Prepared> out;
+  for (const auto& k : components) {
+    const double xx = k.cov(0, 0), xy = k.cov(0, 1), yy = k.cov(1, 1);
+    const double det = xx * yy - xy * xy;
+    if (!(det > 0) || !(k.weight > 0)) continue;
+    out.push_back({k.mean.x(), k.mean.y(), yy / det, -xy / det, xx / det,
+                   k.weight / (2 * std::numbers::pi * std::sqrt(det))});
+  }
+  return out;
+}
+
+int cells_along(double lo, double hi, double res) {
+  // A hair of slack so that a box of exactly n cells does not get n + 1 from rounding.
+  const double n = std::ceil((hi - lo) / res - 1e-9);
+  return std::max(1, static_cast<int>(n));
+}
+
+}  // namespace
+
+Grid make_grid(const Costmap& cm, double resolution) {
+  if (!(resolution > 0) || !std::isfinite(resolution))
+    throw Error(Error::Kind::InvalidArgument,
+                fmt::format("resolution must be a positive number of metres, not {}", resolution));
+  Grid g;
+  g.resolution = resolution;
+  if (cm.components.empty()) return g;
+  const Box b = grid_box(cm);
+  const double cols = std::ceil((b.xmax - b.xmin) / resolution);
+  const double rows = std::ceil((b.ymax - b.ymin) / resolution);
+  if (cols * rows > static_cast<double>(kMaxGridCells))
+    throw Error(Error::Kind::InvalidArgument,
+                fmt::format("resolution {} gives {:.0f} x {:.0f} cells, more than {}", resolution,
+                            cols, rows, kMaxGridCells));
+  g.origin_x = b.xmin;
+  g.origin_y = b.ymin;
+  g.cols = cells_along(b.xmin, b.xmax, resolution);
+  g.rows = cells_along(b.ymin, b.ymax, resolution);
+  g.values.assign(static_cast<size_t>(g.cols) * g.rows, 0.0);
+
+  const auto prep = prepare(cm.components);
+  std::vector<double> dx(g.cols), ex(g.cols);
+  for (int r = 0; r < g.rows; ++r) {
+    double* row = g.values.data() + static_cast<size_t>(r) * g.cols;
+    const double y = g.origin_y + (r + 0.5) * resolution;
+    for (const auto& p : prep) {
+      const double dy = y - p.my;
+      const double cy = p.c * dy * dy, by = 2 * p.b * dy;
+      for (int i = 0; i < g.cols; ++i) {
+        const double d = g.origin_x + (i + 0.5) * resolution - p.mx;
+        ex[i] = -0.5 * ((p.a * d + by) * d + cy);
+      }
+      for (int i = 0; i < g.cols; ++i) row[i] += p.coef * std::exp(ex[i]);
+    }
+  }
+  g.peak = *std::max_element(g.values.begin(), g.values.end());
+  if (g.peak > 0) {
+    const double inv = 1.0 / g.peak;
+    for (auto& v : g.values) v *= inv;
+    // The maximum cell is exactly 1, not 1 +- an ulp.
+    for (auto& v : g.values) v = std::min(v, 1.0);
+  }
+  return g;
+}
+
+double costmap_value(const Costmap& cm, const Grid& grid, double x, double y) {
+  if (!(grid.peak > 0)) return 0;
+  return std::min(1.0, mixture_density(cm.components, {x, y}) / grid.peak);
+}
+
+double mixture_peak(const std::vector<Component>& components) {
+  // Fixed-point (mean-shift) iteration for a Gaussian mixture's modes:
+  // x <- (sum_k r_k Sigma_k^-1)^-1 sum_k r_k Sigma_k^-1 mu_k, r_k = w_k N_k(x).
+  double best = 0;
+  std::vector<Eigen::Matrix2d> inv;
+  for (const auto& c : components) {
+    inv.push_back(c.cov.determinant() > 0 ? Eigen::Matrix2d(c.cov.inverse())
+                                          : Eigen::Matrix2d::Zero());
+  }
+  for (const auto& start : components) {
+    Eigen::Vector2d x = start.mean;
+    best = std::max(best, mixture_density(components, x));
+    for (int it = 0; it < 200; ++it) {
+      Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d v = Eigen::Vector2d::Zero();
+      for (size_t k = 0; k < components.size(); ++k) {
+        const double r =
+            components[k].weight * normal_density(x, components[k].mean, components[k].cov);
+        A += r * inv[k];
+        v += r * inv[k] * components[k].mean;
+      }
+      if (!(A.determinant() > 0)) break;
+      const Eigen::Vector2d nx = A.inverse() * v;
+      const bool done = (nx - x).norm() < 1e-10;
+      x = nx;
+      best = std::max(best, mixture_density(components, x));
+      if (done) break;
+    }
+  }
+  return best;
+}
+
+double costmap_value(const Costmap& cm, double x, double y) {
+  const double peak = mixture_peak(cm.components);
+  if (!(peak > 0)) return 0;
+  return std::min(1.0, mixture_density(cm.components, {x, y}) / peak);
+}
+
+}  // namespace placekb::learner
