@@ -112,11 +112,11 @@ class EpisodeCursor : public Cursor {
 };
 
 struct EventFilter {
-  std::optional<std::string> episode, event;
-  std::optional<std::string> type;   // any form local_type_name() accepts
-  std::optional<double> start, end;  // exact times
+  std::optional<std::string> episode{}, event{};
+  std::optional<std::string> type{};     // any form local_type_name() accepts
+  std::optional<double> start{}, end{};  // exact times
   // Only events overlapping [from, to] (closed; a NULL end is open-ended).
-  std::optional<double> from, to;
+  std::optional<double> from{}, to{};
 };
 
 // u_occurs/4,5 and event_type/2: events in (episode, start time) order.
@@ -139,9 +139,9 @@ std::string_view role_name(Role r);  // as stored: "objectActedOn", ...
 
 struct ParticipantFilter {
   Role role = Role::ObjectActedOn;
-  std::optional<std::string> episode, event, event_type;
-  std::optional<std::string> entity;
-  std::optional<std::string> entity_class;  // any form local_type_name() accepts
+  std::optional<std::string> episode{}, event{}, event_type{};
+  std::optional<std::string> entity{};
+  std::optional<std::string> entity_class{};  // any form local_type_name() accepts
 };
 
 // object_acted_on/2, acted_on/2 (entity_class), performed_by/2.
@@ -158,7 +158,7 @@ class ParticipantCursor : public Cursor {
 };
 
 struct ContactFilter {
-  std::optional<std::string> episode, event, a, b;
+  std::optional<std::string> episode{}, event{}, a{}, b{};
 };
 
 // in_contact/3: inContact is symmetric, so each pair of an event's inContact
@@ -178,8 +178,8 @@ class ContactCursor : public Cursor {
 };
 
 struct SupportFilter {
-  std::optional<std::string> episode, object, surface;
-  std::optional<double> start, end;  // exact times
+  std::optional<std::string> episode{}, object{}, surface{};
+  std::optional<double> start{}, end{};  // exact times
 };
 
 // supported_by/4: the isSupported / isSupporting pairs of events and their interval.
@@ -198,8 +198,8 @@ class SupportCursor : public Cursor {
 };
 
 struct TypeFilter {
-  std::optional<std::string> episode, instance;
-  std::optional<std::string> type;  // any form local_type_name() accepts
+  std::optional<std::string> episode{}, instance{};
+  std::optional<std::string> type{};  // any form local_type_name() accepts
   bool entities = true, events = true;
 };
 

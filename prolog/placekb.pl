@@ -1,0 +1,305 @@
+:- module(placekb,
+          [ placekb_open/1,             % +File
+            placekb_open/2,             % +File, +Options
+            placekb_close/0,
+            placekb_close/1,            % +Handle
+            placekb_current/1,          % -Handle
+            placekb_use/1,              % +Handle
+            placekb_store_property/2,   % +Handle, ?Property
+            placekb_ingest/2,           % +PathOrList, +Options
+            placekb_statistics/1,       % ?Statistic
+            % KnowRob / knowrob_robcog compatible
+            ep_inst/1,                  % ?Episode
+            ep_start_end_time/3,        % ?Episode, ?Start, ?End
+            u_occurs/4,                 % ?Episode, ?Event, ?Start, ?End
+            u_occurs/5,                 % ?Episode, ?Event, ?Type, ?Start, ?End
+            event_type/2,               % ?Event, ?Type
+            obj_type/2,                 % ?Instance, ?Type
+            acted_on/2,                 % ?Event, ?ObjectType
+            object_acted_on/2,          % ?Event, ?Object
+            performed_by/2,             % ?Event, ?Agent
+            in_contact/3,               % ?Event, ?A, ?B
+            supported_by/4,             % ?Object, ?Surface, ?Start, ?End
+            actor_pose/4,               % +Episode, +Actor, +Time, -Pose
+            actor_traj/6,               % +Episode, +Actor, +Start, +End, +DT, -Poses
+            placement/6                 % ?Episode, ?Object, ?Type, -Storage, -Destination, ?Arm
+          ]).
+:- use_module(library(option)).
+:- use_module(library(error)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+
+/** <module> placekb: VR demonstrations as a KnowRob-style knowledge base
+
+This library answers the queries that KnowRob and knowrob_robcog answered for the
+placement thesis, from a placekb store (one SQLite file), without ROS or MongoDB.
+
+Loading from a build tree:
+
+    swipl -p library=SRC/prolog -p foreign=BUILD/lib
+    ?- use_module(library(placekb)).
+    ?- placekb_open('placekb.db'),
+       u_occurs(E, Ev, S, T), event_type(Ev, knowrob:'GraspingSomething'),
+       acted_on(Ev, knowrob:'Bowl').
+
+As a pack: `pack.pl` at the repository root declares the pack; after building,
+copy (or link) `BUILD/lib/placekb4pl.so` to `lib/<arch>/placekb4pl.so` inside the
+pack directory (`swipl --dump-runtime-variables` prints PLARCH) and run
+`?- pack_install('/path/to/placekb').` or attach the directory with
+`?- attach_packs('/path/to/parent', []).`
+
+Conventions:
+
+  - Episodes are atoms holding the episode's name (`u_0`); events and entities are
+    atoms holding their log names (`'GraspingSomething_n58J'`, `'Bowl_2Ngr'`).
+  - Type arguments are *accepted* as `'GraspingSomething'`, `knowrob:'GraspingSomething'`
+    (any prefix), `'knowrob:GraspingSomething'` or the full IRI
+    `'http://knowrob.org/kb/knowrob.owl#GraspingSomething'`. Types are *returned* as
+    the local name atom, `'GraspingSomething'`. A bound argument is matched in SQL
+    and is not unified again, so `event_type(Ev, knowrob:'GraspingSomething')` works.
+  - Times are floats in seconds. A missing value (an event without end time, a
+    placement without surface or pose, CSV rows without episode or object) is the
+    atom `'NIL'`, the thesis CSV's convention.
+  - Nondeterministic predicates push their bound arguments into SQL, enumerate rows
+    lazily and free their statement when exhausted or cut.
+  - All predicates use the *current store* (placekb_open/1,2 sets it). Without one
+    they raise existence_error(placekb_store, current).
+  - Errors are ISO-style: type_error/2, domain_error/2, existence_error/2,
+    permission_error/3, or error(placekb_error(Message), _).
+  - Each Prolog thread reads through its own SQLite connection to the current store,
+    opened on first use, so threads query in parallel.
+*/
+
+:- use_foreign_library(foreign(placekb4pl)).
+
+% Predicates that other foreign files (learn4pl.cpp, costmap4pl.cpp) may register in
+% this module; each is exported when the loaded foreign library defines it.
+optional_foreign(placekb_learn/1).
+optional_foreign(placement_component/7).
+optional_foreign(placement_relation/5).
+optional_foreign(symbolic_location/3).
+optional_foreign(placement_costmap/3).
+optional_foreign(costmap_sample/2).
+optional_foreign(costmap_samples/3).
+optional_foreign(costmap_value/4).
+
+export_optional_foreign :-
+    forall(( optional_foreign(Name/Arity),
+             functor(Head, Name, Arity),
+             predicate_property(placekb:Head, defined)
+           ),
+           export(placekb:Name/Arity)).
+
+:- export_optional_foreign.
+
+%!  placekb_open(+File) is det.
+%!  placekb_open(+File, +Options) is det.
+%
+%   Opens the store File (created and migrated when it is opened read-write) and makes
+%   it the current store. Options:
+%
+%     - read_only(+Bool)
+%       Open without write access (default `false`).
+%     - handle(-Handle)
+%       Unify Handle with the store's `placekb_store` blob, for placekb_use/1,
+%       placekb_close/1 and placekb_store_property/2.
+%
+%   `:memory:` is refused (domain_error): every thread has its own connection.
+
+placekb_open(File) :-
+    placekb_open(File, []).
+
+placekb_open(File, Options) :-
+    must_be(list, Options),
+    must_be(text, File),
+    option(read_only(ReadOnly), Options, false),
+    must_be(boolean, ReadOnly),
+    '$placekb_open'(File, ReadOnly, Handle),
+    (   option(handle(H), Options)
+    ->  H = Handle
+    ;   true
+    ).
+
+%!  placekb_close is det.
+%
+%   Closes the current store. Afterwards queries raise
+%   existence_error(placekb_store, current) until a store is opened again.
+%   Succeeds when no store is open.
+
+%!  placekb_close(+Handle) is det.
+%
+%   Closes the store Handle; a closed handle raises existence_error when it is used.
+
+%!  placekb_current(-Handle) is det.
+%
+%   Handle is the current store; existence_error when there is none.
+
+%!  placekb_use(+Handle) is det.
+%
+%   Makes the open store Handle the current store.
+
+%!  placekb_store_property(+Handle, ?Property) is nondet.
+%
+%   Property is one of path(File), read_only(Bool), open(Bool).
+
+placekb_store_property(Handle, Property) :-
+    '$placekb_store_info'(Handle, Path, ReadOnly, Open),
+    member(Property, [path(Path), read_only(ReadOnly), open(Open)]).
+
+%!  placekb_statistics(?Statistic) is nondet.
+%
+%   Debug counters: open_cursors(N) (cursors of suspended nondeterministic queries, in
+%   all threads), statements(N) (prepared statements on this thread's connection,
+%   including pooled ones), pooled_statements(N), sqlite_memory(Bytes) and
+%   malloc_in_use(Bytes).
+
+placekb_statistics(Statistic) :-
+    '$placekb_statistics'(Cursors, Statements, Pooled, SqliteMemory, Malloc),
+    member(Statistic, [ open_cursors(Cursors),
+                        statements(Statements),
+                        pooled_statements(Pooled),
+                        sqlite_memory(SqliteMemory),
+                        malloc_in_use(Malloc)
+                      ]).
+
+%!  placekb_ingest(+PathOrList, +Options) is det.
+%
+%   Ingests RobCoG logs (files or directories) into the current store, then extracts
+%   the placements of the new episodes. Options:
+%
+%     - kitchen(K), human(H), context(C), table(T)
+%       Key values for logs that name none (defaults KITCHEN, UNKNOWN, UNKNOWN, UNKNOWN).
+%     - replace(Bool)
+%       Replace an episode whose content changed (default false: an error).
+%     - keep_going(Bool)
+%       Report and skip bad episodes (default false: the first one raises an error).
+%     - report(-Report)
+%       Report is a list of episode(Name, Status, Events, Samples), Status one of
+%       `added`, `unchanged`, `replaced` or failed(Message).
+%
+%   Failed episodes under keep_going(true) are also printed as warnings.
+
+placekb_ingest(PathOrList, Options) :-
+    must_be(list, Options),
+    (   is_list(PathOrList)
+    ->  maplist(must_be(text), PathOrList),
+        Paths = PathOrList
+    ;   must_be(text, PathOrList),
+        Paths = [PathOrList]
+    ),
+    option(kitchen(K), Options, 'KITCHEN'), must_be(text, K),
+    option(human(H), Options, 'UNKNOWN'), must_be(text, H),
+    option(context(C), Options, 'UNKNOWN'), must_be(text, C),
+    option(table(T), Options, 'UNKNOWN'), must_be(text, T),
+    option(replace(Replace), Options, false), must_be(boolean, Replace),
+    option(keep_going(KeepGoing), Options, false), must_be(boolean, KeepGoing),
+    '$placekb_ingest'(Paths, K, H, C, T, Replace, KeepGoing, Report),
+    forall(member(episode(Name, failed(Msg), _, _), Report),
+           print_message(warning, format("placekb: episode ~w skipped: ~w", [Name, Msg]))),
+    (   option(report(R), Options)
+    ->  R = Report
+    ;   true
+    ).
+
+%!  ep_inst(?Episode) is nondet.
+%
+%   Episode is the name of a stored episode, in ingest order.
+
+%!  ep_start_end_time(?Episode, ?Start, ?End) is nondet.
+%
+%   Start and End of Episode: the logged ones, else the extent of its events.
+
+%!  u_occurs(?Episode, ?Event, ?Start, ?End) is nondet.
+%!  u_occurs(?Episode, ?Event, ?Type, ?Start, ?End) is nondet.
+%
+%   Event of Episode occurs from Start to End (seconds), in (episode, start) order.
+
+%!  event_type(?Event, ?Type) is nondet.
+%
+%   Event is of Type (local name, e.g. 'GraspingSomething').
+
+%!  obj_type(?Instance, ?Type) is nondet.
+%
+%   Instance (an entity or an event) is of Type: entities first, then events.
+
+%!  acted_on(?Event, ?ObjectType) is nondet.
+%
+%   As in knowrob_robcog: the object Event acts on (objectActedOn) is of ObjectType.
+
+%!  object_acted_on(?Event, ?Object) is nondet.
+%!  performed_by(?Event, ?Agent) is nondet.
+
+%!  in_contact(?Event, ?A, ?B) is nondet.
+%
+%   A and B are in contact during Event (inContact); symmetric, so each pair appears
+%   in both orders.
+
+%!  supported_by(?Object, ?Surface, ?Start, ?End) is nondet.
+%
+%   Object rests on Surface from Start to End (a SupportedBySituation).
+
+%!  actor_pose(+Episode, +Actor, +Time, -Pose) is semidet.
+%
+%   Pose = [X,Y,Z,QX,QY,QZ,QW] is the latest pose sample of Actor at or before Time.
+%   Fails when Actor has no sample by Time; existence_error(episode, Episode) or
+%   existence_error(actor, Actor) for unknown names.
+
+%!  actor_traj(+Episode, +Actor, +Start, +End, +DT, -Poses) is det.
+%
+%   Poses is a list of pose(T, [X,Y,Z,QX,QY,QZ,QW]) for T = Start, Start+DT, ... =< End,
+%   each the pose at T in the sense of actor_pose/4; times before Actor's first sample
+%   are left out. domain_error(positive_number, DT) unless DT > 0.
+
+%!  placement(?Episode, ?Object, ?Type, -Storage, -Destination, ?Arm) is nondet.
+%
+%   One extracted (or CSV-imported) placement: Storage = storage(Surface, X, Y, Yaw),
+%   Destination = destination(Surface, X, Y, Yaw) in the map frame, Arm is 'LEFT' or
+%   'RIGHT'. Missing values are 'NIL'. Type may be a VR type or an alias (bowl).
+
+%!  '$placekb_cli_main' is det.
+%
+%   Driver of `placekb query 'GOAL'`: argv ends in DbFile, Goal and MaxSolutions (0 =
+%   all). Prints each solution's bindings as `Var = Value` lines, solutions separated
+%   by blank lines, `true` for a solution without bindings, or `false`; halts with 0
+%   on success, 1 on failure or error.
+
+'$placekb_cli_main' :-
+    current_prolog_flag(argv, Argv),
+    append(_, [Db, GoalText, MaxText], Argv),
+    !,
+    atom_number(MaxText, Max),
+    catch(cli_run(Db, GoalText, Max, Status), E,
+          ( print_message(error, E), Status = 1 )),
+    halt(Status).
+'$placekb_cli_main' :-
+    format(user_error, "usage: placekb query GOAL~n", []),
+    halt(2).
+
+cli_run(Db, GoalText, Max, Status) :-
+    placekb_open(Db),
+    term_string(Goal, GoalText, [variable_names(Bindings)]),
+    nb_setval(placekb_cli_count, 0),
+    forall(limited(Max, user:Goal),
+           print_solution(Bindings)),
+    nb_getval(placekb_cli_count, N),
+    (   N =:= 0
+    ->  format("false~n"), Status = 1
+    ;   Status = 0
+    ).
+
+limited(0, Goal) :- !, call(Goal).
+limited(Max, Goal) :- limit(Max, Goal).
+
+print_solution(Bindings) :-
+    nb_getval(placekb_cli_count, N0),
+    N is N0 + 1,
+    nb_setval(placekb_cli_count, N),
+    (   N > 1 -> nl ; true ),
+    exclude(anonymous, Bindings, Named),
+    (   Named == []
+    ->  format("true~n")
+    ;   forall(member(Name = Value, Named),
+               format("~w = ~q~n", [Name, Value]))
+    ).
+
+anonymous(Name = _) :- sub_atom(Name, 0, _, _, '_').
