@@ -1,3 +1,7 @@
 file(GLOB PLACEKB_LEARNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(placekb_learner STATIC ${PLACEKB_LEARNER_SOURCES} ${CMAKE_SOURCE_DIR}/db/empty.cpp)
 target_link_libraries(placekb_learner PUBLIC placekb_db placekb_reasoner Eigen3::Eigen PkgConfig::CAIRO)
+target_link_libraries(placekb_learner PUBLIC Threads::Threads)
+# The hot loops (silhouette distances, E-step) call sqrt/exp; without errno semantics GCC
+# can vectorise them. No -ffast-math: results must stay IEEE-exact for the sklearn checks.
+set_source_files_properties(silhouette.cpp gmm.cpp kmeans.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-O3")

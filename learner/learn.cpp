@@ -1,0 +1,286 @@
+#include "learner/learn.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <tuple>
+
+#include "learner/gmm.h"
+#include "learner/silhouette.h"
+#include "learner/vonmises.h"
+#include "reasoner/placements.h"
+
+namespace placekb::learner {
+
+namespace {
+
+struct Row {
+  double x, y, yaw;
+  auto operator<=>(const Row&) const = default;
+};
+
+using TypeKey = std::pair<Key, std::string>;
+
+// The most frequent name, ties to the smallest name; nullopt for no names.
+std::optional<std::string> mode(const std::map<std::string, int>& counts) {
+  std::optional<std::string> best;
+  int best_n = 0;
+  for (const auto& [name, n] : counts) {  // std::map iterates in name order
+    if (n > best_n) {
+      best = name;
+      best_n = n;
+    }
+  }
+  return best;
+}
+
+// FNV-1a, 64 bit: stable across runs and platforms, unlike std::hash.
+std::string fnv1a_hex(std::string_view s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+std::optional<double> valid_silhouette(const Points& X, const std::vector<int>& labels, int k) {
+  std::vector<int> count(static_cast<size_t>(k), 0);
+  for (int l : labels) ++count[static_cast<size_t>(l)];
+  int distinct =
+      static_cast<int>(std::count_if(count.begin(), count.end(), [](int c) { return c > 0; }));
+  if (distinct < 2 || distinct > X.rows() - 1) return std::nullopt;
+  return silhouette_score(X, labels);
+}
+
+void check_options(const LearnOptions& o) {
+  if (o.frame != "map" && o.frame != "surface")
+    throw Error(Error::Kind::InvalidArgument,
+                fmt::format("frame must be map or surface, not '{}'", o.frame));
+  if (o.max_components < 1)
+    throw Error(Error::Kind::InvalidArgument, "max-components must be at least 1");
+  if (o.min_samples < 1)
+    throw Error(Error::Kind::InvalidArgument, "min-samples must be at least 1");
+  if (o.storage_components < 0)
+    throw Error(Error::Kind::InvalidArgument, "storage components must be >= 0");
+}
+
+// The inputs of one (key, type, role) model after frame selection.
+struct Input {
+  Key key;
+  std::string type;
+  Role role;
+  std::vector<Row> rows;  // sorted
+  std::optional<std::string> surface, symbolic;
+};
+
+std::string fingerprint(const Input& in, const LearnOptions& o) {
+  const int fixed = in.role == Role::Storage ? o.storage_components : 0;
+  std::string s = fmt::format("placekb-learn/1|{}|{}|{}|{}|{}|{}|{}|{}|", role_name(in.role),
+                              fixed > 0 ? "fixed" : criterion_name(o.criterion),
+                              fixed > 0 ? fixed : o.max_components, o.seed, o.frame,
+                              in.surface.value_or("-"), in.symbolic.value_or("-"), in.rows.size());
+  for (const Row& r : in.rows) s += fmt::format("{:.17g},{:.17g},{:.17g};", r.x, r.y, r.yaw);
+  return fnv1a_hex(s);
+}
+
+// Collects the model inputs of every qualifying (key, type, role).
+std::vector<Input> collect(const std::vector<reasoner::Placement>& ps, const LearnOptions& o) {
+  std::map<TypeKey, std::vector<const reasoner::Placement*>> groups;
+  std::map<std::pair<std::string, std::string>, std::map<std::string, int>> storage_counts;
+  for (const auto& p : ps) {
+    if (!p.complete) continue;
+    groups[{Key{p.kitchen, p.human, p.context, p.table}, p.type}].push_back(&p);
+    if (p.from_location) ++storage_counts[{p.kitchen, p.type}][*p.from_location];
+  }
+  std::vector<Input> out;
+  for (const auto& [tk, rows] : groups) {
+    for (Role role : {Role::Storage, Role::Destination}) {
+      const bool st = role == Role::Storage;
+      std::map<std::string, int> here;
+      for (const auto* p : rows) {
+        const auto& loc = st ? p->from_location : p->to_location;
+        if (loc) ++here[*loc];
+      }
+      Input in{tk.first, tk.second, role, {}, std::nullopt, std::nullopt};
+      in.symbolic = st ? mode(storage_counts[{tk.first.kitchen, tk.second}]) : mode(here);
+      if (o.frame == "surface") in.surface = mode(here);
+      for (const auto* p : rows) {
+        const auto& pose =
+            o.frame == "map" ? (st ? p->from : p->to) : (st ? p->from_surface : p->to_surface);
+        const auto& loc = st ? p->from_location : p->to_location;
+        if (!pose) continue;
+        if (o.frame == "surface" && loc != in.surface) continue;
+        in.rows.push_back({pose->x, pose->y, pose->yaw});
+      }
+      if (static_cast<int>(in.rows.size()) < o.min_samples) continue;
+      std::sort(in.rows.begin(), in.rows.end());
+      out.push_back(std::move(in));
+    }
+  }
+  return out;
+}
+
+ModelSummary summarise(const Model& m, bool refit) {
+  ModelSummary s{m.key,
+                 m.type,
+                 m.role,
+                 m.n,
+                 static_cast<int>(m.components.size()),
+                 m.score,
+                 m.bic,
+                 m.log_likelihood,
+                 m.symbolic_location,
+                 {},
+                 refit};
+  for (const auto& c : m.components) s.weights.push_back(c.weight);
+  return s;
+}
+
+}  // namespace
+
+Model fit_model(const Points& X, std::span<const double> yaws, const LearnOptions& o, int fixed_k) {
+  Model m;
+  m.n = static_cast<int>(X.rows());
+  GmmOptions go;
+  go.seed = o.seed;
+  GmmFit fit;
+  if (fixed_k > 0) {
+    m.criterion = "fixed";
+    int k = std::min(fixed_k, m.n);
+    fit = fit_gmm(X, k, go);
+    if (k >= 2) m.score = valid_silhouette(X, fit.labels, k);
+  } else {
+    SelectOptions so;
+    so.criterion = o.criterion;
+    so.max_components = o.max_components;
+    so.seed = o.seed;
+    so.gmm = go;
+    m.criterion = criterion_name(o.criterion);
+    Selection sel = select_components(X, so);
+    if (o.criterion == Criterion::Bic && sel.fit) {
+      fit = std::move(*sel.fit);
+      if (sel.k >= 2) m.score = valid_silhouette(X, fit.labels, sel.k);
+    } else if (!sel.labels.empty()) {
+      // EM from the k-means solution the selection kept (n_init restarts), a better
+      // start than scikit-learn's single k-means run.
+      fit = fit_gmm(X, sel.labels, sel.k, go);
+      m.score = sel.silhouette;
+    } else {
+      fit = fit_gmm(X, 1, go);  // too few points for any silhouette candidate
+    }
+  }
+  const int k = fit.mixture.k();
+  m.log_likelihood = fit.mean_log_likelihood;
+  m.bic = bic(fit.mean_log_likelihood, static_cast<size_t>(m.n), k);
+  for (int c = 0; c < k; ++c) {
+    const Gaussian& g = fit.mixture.components[static_cast<size_t>(c)];
+    std::vector<double> assigned;
+    for (size_t i = 0; i < fit.labels.size(); ++i)
+      if (fit.labels[i] == c) assigned.push_back(yaws[i]);
+    VonMises vm = fit_von_mises(assigned);
+    Component comp;
+    comp.weight = g.weight;
+    comp.mean = g.mean;
+    comp.cov = g.cov;
+    comp.yaw_mu = vm.mu;
+    comp.yaw_kappa = vm.kappa;
+    comp.yaw_var = vm.var;
+    comp.n = vm.n;
+    m.components.push_back(comp);
+  }
+  std::sort(m.components.begin(), m.components.end(), [](const Component& a, const Component& b) {
+    return std::tie(a.mean.x(), a.mean.y()) < std::tie(b.mean.x(), b.mean.y());
+  });
+  for (size_t c = 0; c < m.components.size(); ++c) m.components[c].index = static_cast<int>(c);
+  return m;
+}
+
+std::vector<Relation> compute_relations(const Key& key, const std::vector<Model>& destination) {
+  std::vector<Relation> out;
+  for (const Model& a : destination) {
+    for (const Model& b : destination) {
+      if (a.type == b.type || b.components.empty()) continue;
+      for (const Component& ca : a.components) {
+        const Component* best = nullptr;
+        double bd = 0;
+        for (const Component& cb : b.components) {
+          double d = (ca.mean - cb.mean).norm();
+          if (!best || d < bd) {
+            best = &cb;
+            bd = d;
+          }
+        }
+        out.push_back({key, a.type, ca.index, b.type, best->index, bd});
+      }
+    }
+  }
+  return out;
+}
+
+LearnReport learn(const db::Store& store, const LearnOptions& o) {
+  check_options(o);
+  reasoner::refresh_placements(store);
+  reasoner::PlacementFilter filter;
+  filter.complete_only = true;
+  const std::vector<Input> inputs = collect(reasoner::list_placements(store, filter), o);
+
+  std::map<std::tuple<Key, std::string, Role>, Model> stored;
+  for (Model& m : load_models(store))
+    stored.emplace(std::tuple{m.key, m.type, m.role}, std::move(m));
+
+  LearnReport report;
+  db::Transaction tx(store);
+  std::map<Key, std::vector<Model>> destinations;
+  std::set<std::tuple<Key, std::string, Role>> kept;
+  std::set<Key> keys;
+  for (const Input& in : inputs) {
+    auto id = std::tuple{in.key, in.type, in.role};
+    kept.insert(id);
+    keys.insert(in.key);
+    const std::string fp = fingerprint(in, o);
+    auto it = stored.find(id);
+    Model m;
+    bool refit = o.force || it == stored.end() || it->second.fingerprint != fp;
+    if (!refit) {
+      m = it->second;
+    } else {
+      Points X(static_cast<Eigen::Index>(in.rows.size()), 2);
+      std::vector<double> yaws(in.rows.size());
+      for (size_t i = 0; i < in.rows.size(); ++i) {
+        X(static_cast<Eigen::Index>(i), 0) = in.rows[i].x;
+        X(static_cast<Eigen::Index>(i), 1) = in.rows[i].y;
+        yaws[i] = in.rows[i].yaw;
+      }
+      m = fit_model(X, yaws, o, in.role == Role::Storage ? o.storage_components : 0);
+      m.key = in.key;
+      m.type = in.type;
+      m.role = in.role;
+      m.frame = o.frame;
+      m.surface = in.surface;
+      m.fingerprint = fp;
+      m.symbolic_location = in.symbolic;
+      save_model(store, m);
+    }
+    (refit ? report.refit : report.reused)++;
+    report.models.push_back(summarise(m, refit));
+    if (in.role == Role::Destination) destinations[in.key].push_back(std::move(m));
+  }
+  for (const auto& [id, m] : stored) {
+    if (kept.count(id)) continue;
+    delete_model(store, m.key, m.type, m.role);
+    ++report.removed;
+    keys.insert(m.key);  // clear its relations below if the key has nothing left
+  }
+  for (const Key& key : keys) {
+    auto rel = compute_relations(key, destinations[key]);
+    report.relations += rel.size();
+    replace_relations(store, key, rel);
+  }
+  tx.commit();
+  return report;
+}
+
+}  // namespace placekb::learner

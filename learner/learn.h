@@ -1,0 +1,74 @@
+// Model building (SPEC §4): one model per (key, type, role) from the complete placements
+// of the store, persisted with a fingerprint of its input so that `learn` refits only what
+// changed. learn() is the only writer of models, model_components and model_relations.
+//
+// Per (key, type) with at least min_samples complete placements:
+//  - storage: the from-poses; destination: the to-poses (map frame, or with frame
+//    "surface" the poses in the planar frame of the model's most frequent surface, only
+//    rows on that surface);
+//  - positions: a full-covariance Gaussian mixture by EM; destination k chosen by the
+//    criterion, storage k = storage_components (1) unless that is 0 (then the criterion);
+//  - orientation: per component a von Mises of the yaws assigned (max posterior) to it;
+//  - symbolic location: storage = the most frequent storage surface of the type in the
+//    kitchen, destination = the most frequent destination surface for the full key; ties
+//    by name;
+//  - components are ordered by mean (x, then y); weights are kept.
+// Relations: for each key and ordered pair of distinct destination types (A, B), each
+// component i of A relates to the component j of B with the nearest mean.
+// The fingerprint hashes the model's sorted input rows, its symbolic location and the
+// options; an unchanged fingerprint reuses the stored model. Models whose type no longer
+// qualifies are deleted. Everything is written in one transaction.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "db/store.h"
+#include "learner/model.h"
+#include "learner/select.h"
+
+namespace placekb::learner {
+
+struct LearnOptions {
+  Criterion criterion = Criterion::Silhouette;
+  int max_components = 9;
+  int min_samples = 10;
+  uint64_t seed = 0;
+  std::string frame = "map";   // "map" or "surface"
+  int storage_components = 1;  // 0: choose by the criterion as for destinations
+  bool force = false;          // refit even when the fingerprint is unchanged
+};
+
+struct ModelSummary {
+  Key key;
+  std::string type;
+  Role role = Role::Destination;
+  int n = 0, k = 0;
+  std::optional<double> score, bic, log_likelihood;
+  std::optional<std::string> symbolic_location;
+  std::vector<double> weights;  // by component index
+  bool refit = false;           // false: reused unchanged
+};
+
+struct LearnReport {
+  std::vector<ModelSummary> models;  // by key, type, role
+  int refit = 0, reused = 0, removed = 0;
+  size_t relations = 0;
+};
+
+// Extracts placements of newly ingested episodes first (reasoner::refresh_placements).
+// Throws Error(InvalidArgument) for bad options, Error(Permission/Database) when the
+// store cannot be written.
+LearnReport learn(const db::Store& store, const LearnOptions& opts = {});
+
+// A fitted (not yet persisted) model from points and yaws; exposed for tests and benches.
+// criterion "fixed" with k = fixed_k when fixed_k > 0.
+Model fit_model(const Points& X, std::span<const double> yaws, const LearnOptions& opts,
+                int fixed_k);
+
+// Relations of one key from its destination models (see above).
+std::vector<Relation> compute_relations(const Key& key, const std::vector<Model>& destination);
+
+}  // namespace placekb::learner
