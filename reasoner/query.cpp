@@ -134,6 +134,7 @@ W event_where(const EventFilter& f) {
   if (f.end) w.add("ev.end_time = ?", *f.end);
   if (f.from) w.add("(ev.end_time IS NULL OR ev.end_time >= ?)", *f.from);
   if (f.to) w.add("ev.start_time <= ?", *f.to);
+  if (!f.include_experiment) w.add("ev.type <> ?", std::string("UnrealExperiment"));
   return w;
 }
 }  // namespace

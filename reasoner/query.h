@@ -117,6 +117,10 @@ struct EventFilter {
   std::optional<double> start{}, end{};  // exact times
   // Only events overlapping [from, to] (closed; a NULL end is open-ended).
   std::optional<double> from{}, to{};
+  // RobCoG OWL logs type the episode itself knowrob:UnrealExperiment, and ingest may
+  // store that individual as an event; it is the episode, not an event in it, so it
+  // is left out unless asked for (knowrob_robcog's u_occurs lists subActions only).
+  bool include_experiment = false;
 };
 
 // u_occurs/4,5 and event_type/2: events in (episode, start time) order.
