@@ -91,7 +91,7 @@ std::optional<std::string> get_opt_text(term_t t);
 double get_number(term_t t);  // integer or float, type_error(number, X)
 std::optional<double> get_opt_number(term_t t);
 int64_t get_int64(term_t t);  // type_error(integer, X)
-bool get_bool(term_t t);      // true/false/on/off, type_error(bool, X)
+bool get_bool(term_t t);      // true/false/on/off, type_error(boolean, X)
 // A list of texts, or a single text as a one-element list.
 std::vector<std::string> get_text_list(term_t t);
 // A type name given as 'GraspingSomething', knowrob:'GraspingSomething' (any prefix),

@@ -769,7 +769,7 @@ bool get_bool(term_t t) {
     throw Raised{};
   }
   int v = 0;
-  if (!PL_get_bool(t, &v)) throw_type_error("bool", t);
+  if (!PL_get_bool(t, &v)) throw_type_error("boolean", t);
   return v != 0;
 }
 

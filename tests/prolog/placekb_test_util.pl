@@ -6,8 +6,11 @@
             temp_dir/1,                 % -Dir
             write_synthetic_episode/4,  % +Dir, +Name, +NEvents, +NSamples
             synthetic_bowl_grasps/3,    % +Name, +NEvents, -Sorted [Ev-Start-End]
-            synthetic_pose/2            % +K, -Pose of sample K of Obj_1
+            synthetic_pose/2,           % +K, -Pose of sample K of Obj_1
+            open_synthetic_store/4,     % -Db, +Name, +NEvents, +NSamples
+            remove_store/1              % +Db
           ]).
+:- use_module(library(placekb)).
 :- use_module(library(filesex)).
 :- use_module(library(lists)).
 
@@ -97,3 +100,18 @@ synthetic_bowl_grasps(_Name, N, Sorted) :-
               S is float(I), E is I + 0.5 ),
             L),
     msort(L, Sorted).
+
+%!  open_synthetic_store(-Db, +Name, +NEvents, +NSamples) is det.
+%
+%   Writes a synthetic episode, opens a fresh store as the current store and ingests it.
+open_synthetic_store(Db, Name, NEvents, NSamples) :-
+    temp_dir(Dir),
+    write_synthetic_episode(Dir, Name, NEvents, NSamples),
+    temp_store(Db),
+    placekb_open(Db),
+    placekb_ingest(Dir, []),
+    delete_directory_and_contents(Dir).
+
+remove_store(Db) :-
+    forall(member(Suffix, ['', '-wal', '-shm']),
+           ( atom_concat(Db, Suffix, F), ( exists_file(F) -> delete_file(F) ; true ) )).
