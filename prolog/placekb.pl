@@ -144,23 +144,31 @@ placekb_open(File, Options) :-
 
 placekb_store_property(Handle, Property) :-
     '$placekb_store_info'(Handle, Path, ReadOnly, Open),
-    member(Property, [path(Path), read_only(ReadOnly), open(Open)]).
+    member_or_check(Property, [path(Path), read_only(ReadOnly), open(Open)]).
+
+% Deterministic for a bound property name.
+member_or_check(X, List) :-
+    (   nonvar(X)
+    ->  memberchk(X, List)
+    ;   member(X, List)
+    ).
 
 %!  placekb_statistics(?Statistic) is nondet.
 %
 %   Debug counters: open_cursors(N) (cursors of suspended nondeterministic queries, in
 %   all threads), statements(N) (prepared statements on this thread's connection,
-%   including pooled ones), pooled_statements(N), sqlite_memory(Bytes) and
-%   malloc_in_use(Bytes).
+%   including pooled ones), pooled_statements(N), sqlite_memory(Bytes) (SQLite's
+%   allocations) and rss(Bytes) (the process's resident set: swipl may use tcmalloc,
+%   so malloc statistics are not available).
 
 placekb_statistics(Statistic) :-
-    '$placekb_statistics'(Cursors, Statements, Pooled, SqliteMemory, Malloc),
-    member(Statistic, [ open_cursors(Cursors),
-                        statements(Statements),
-                        pooled_statements(Pooled),
-                        sqlite_memory(SqliteMemory),
-                        malloc_in_use(Malloc)
-                      ]).
+    '$placekb_statistics'(Cursors, Statements, Pooled, SqliteMemory, Rss),
+    member_or_check(Statistic, [ open_cursors(Cursors),
+                                 statements(Statements),
+                                 pooled_statements(Pooled),
+                                 sqlite_memory(SqliteMemory),
+                                 rss(Rss)
+                               ]).
 
 %!  placekb_ingest(+PathOrList, +Options) is det.
 %

@@ -28,10 +28,11 @@
 
 #include "prolog/pl_support.h"
 
-#include <malloc.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <array>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 
@@ -285,7 +286,7 @@ foreign_t pl_store_info(term_t a0, int, control_t) {
   });
 }
 
-// '$placekb_statistics'(-OpenCursors, -Statements, -Pooled, -SqliteMemory, -MallocInUse)
+// '$placekb_statistics'(-OpenCursors, -Statements, -Pooled, -SqliteMemory, -Rss)
 foreign_t pl_statistics(term_t a0, int, control_t) {
   return guarded([&] {
     int64_t stmts = 0, pooled = 0;
@@ -296,10 +297,18 @@ foreign_t pl_statistics(term_t a0, int, control_t) {
       }
       pooled = static_cast<int64_t>(tl_conn.conn->session.pooled_statements());
     }
-    struct mallinfo2 mi = mallinfo2();
+    // Resident set size from /proc/self/statm (pages).
+    int64_t rss = 0;
+    if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+      long size = 0, resident = 0;
+      if (std::fscanf(f, "%ld %ld", &size, &resident) == 2) {
+        rss = static_cast<int64_t>(resident) * sysconf(_SC_PAGESIZE);
+      }
+      std::fclose(f);
+    }
     return unify_int64(a0, open_cursors().load()) && unify_int64(a0 + 1, stmts) &&
            unify_int64(a0 + 2, pooled) && unify_int64(a0 + 3, sqlite3_memory_used()) &&
-           unify_int64(a0 + 4, static_cast<int64_t>(mi.uordblks + mi.hblkhd));
+           unify_int64(a0 + 4, rss);
   });
 }
 
