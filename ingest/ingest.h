@@ -7,11 +7,24 @@
 //
 // Each episode is written in one transaction: it lands whole or not at all. Identical
 // content (same content hash) is a no-op; different content under an existing episode
-// name is an Error(Conflict) unless Options::replace.
+// name is an Error(Conflict) unless Options::replace (then the old episode and everything
+// it owns is deleted and the new one written, in the same transaction).
 //
-// Parsing runs on Options::jobs threads; one writer thread owns the Store.
+// The content hash covers the event log's and the pose stream's bytes and the effective
+// kitchen/human/context/table (so re-ingesting with another --human is a conflict, not a
+// silent no-op). File paths do not enter it.
+//
+// Without keep_going, one call is all-or-nothing: the first bad episode throws and the
+// store is left exactly as it was before the call (SPEC §1.5). With keep_going, each
+// episode commits on its own and failures are listed in the Report.
+//
+// With jobs > 1, Options::jobs threads parse event logs and pose streams; the calling
+// thread is the one writer and owns the Store. Rows (and their ids) are the same as with
+// jobs == 1: episodes are written in the same order (sorted by directory, then id).
+// Pose streams are read in bounded windows, so memory does not grow with the file size.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -30,6 +43,9 @@ struct Options {
   bool keep_going = false;  // report and skip bad episodes instead of stopping
   int jobs = 1;
   bool progress = false;  // progress lines on stderr
+  // Internal knobs (0 = default), for tests of window boundaries and for benchmarks:
+  size_t rawdata_window = 0;  // bytes per pose-stream read window (default 8 MiB)
+  size_t rawdata_batch = 0;   // simdjson document-stream batch (default 1 MiB, largest frame)
 };
 
 struct EpisodeResult {
@@ -47,8 +63,9 @@ struct Report {
 };
 
 // Ingests files and directories. Without keep_going, the first bad episode throws
-// Error(InvalidInput or Conflict) and nothing of that episode is written (episodes
-// before it that already committed stay). With keep_going, failures are in the Report.
+// Error(InvalidInput or Conflict) and nothing of this call is written. With keep_going,
+// failures are in the Report (status Failed, error = the one-line message).
+// REQUIRES: no transaction open on store (ingest opens its own).
 Report ingest_paths(const db::Store& store, const std::vector<std::string>& paths,
                     const Options& opts);
 

@@ -1,0 +1,101 @@
+// `placekb poses [--episode E] [--entity A] [--csv | --json]`: pose samples as rows
+// (episode, entity, t, x, y, z, qx, qy, qz, qw), in time order per entity. The store keeps
+// samples in chunks (see docs/schema.md); this is how to read them as rows.
+#include <fmt/format.h>
+
+#include <optional>
+#include <string>
+
+#include "cli/command.h"
+#include "db/error.h"
+#include "db/poses.h"
+#include "db/store.h"
+
+namespace {
+
+struct Args {
+  std::optional<std::string> episode, entity;
+  bool csv = false, json = false;
+};
+
+std::string json_string(std::string_view s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20) {
+      out += fmt::format("\\u{:04x}", c);
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
+}
+
+const placekb::cli::Registrar reg{
+    "poses", "Print pose samples as rows t,x,y,z,qx,qy,qz,qw", [](CLI::App& sub) {
+      auto a = std::make_shared<Args>();
+      sub.add_option("--episode", a->episode, "Only this episode");
+      sub.add_option("--entity", a->entity, "Only this entity (actor id)");
+      auto* csv = sub.add_flag("--csv", a->csv, "CSV with a header line");
+      sub.add_flag("--json", a->json, "One JSON array of objects")->excludes(csv);
+      return [a](const placekb::cli::Context& ctx) {
+        using placekb::Error;
+        placekb::db::OpenOptions oo;
+        oo.read_only = true;
+        auto store = placekb::db::Store::open(ctx.db_path, oo);
+        if (a->episode) {
+          auto q = store.prepare("SELECT 1 FROM episodes WHERE name = ?");
+          q.bind(1, *a->episode);
+          if (!q.step()) {
+            throw Error(Error::Kind::NotFound, fmt::format("no episode named '{}'", *a->episode));
+          }
+        }
+        if (a->entity) {
+          auto q = store.prepare(
+              "SELECT 1 FROM entities en JOIN episodes ep ON ep.id = en.episode_id "
+              "WHERE en.name = ?1 AND (?2 IS NULL OR ep.name = ?2)");
+          q.bind(1, *a->entity).bind(2, a->episode);
+          if (!q.step()) {
+            throw Error(Error::Kind::NotFound, fmt::format("no entity named '{}'", *a->entity));
+          }
+        }
+        auto q = store.prepare(
+            "SELECT ep.name, en.name, c.data FROM pose_chunks c "
+            "JOIN entities en ON en.pk = c.entity_pk JOIN episodes ep ON ep.id = en.episode_id "
+            "WHERE (?1 IS NULL OR ep.name = ?1) AND (?2 IS NULL OR en.name = ?2) "
+            "ORDER BY ep.id, en.pk, c.t_first");
+        q.bind(1, a->episode).bind(2, a->entity);
+        if (a->csv) fmt::print("episode,entity,t,x,y,z,qx,qy,qz,qw\n");
+        if (a->json) fmt::print("[");
+        bool first = true;
+        std::string buf;
+        while (q.step()) {
+          std::string ep = q.text(0), en = q.text(1);
+          for (const auto& s : placekb::db::decode_chunk(q.blob(2))) {
+            buf.clear();
+            if (a->json) {
+              fmt::format_to(std::back_inserter(buf),
+                             "{}\n{{\"episode\":{},\"entity\":{},\"t\":{},\"x\":{},\"y\":{},"
+                             "\"z\":{},\"qx\":{},\"qy\":{},\"qz\":{},\"qw\":{}}}",
+                             first ? "" : ",", json_string(ep), json_string(en), s.t, s.x, s.y, s.z,
+                             s.qx, s.qy, s.qz, s.qw);
+            } else if (a->csv) {
+              fmt::format_to(std::back_inserter(buf), "{},{},{},{},{},{},{},{},{},{}\n", ep, en,
+                             s.t, s.x, s.y, s.z, s.qx, s.qy, s.qz, s.qw);
+            } else {
+              fmt::format_to(std::back_inserter(buf),
+                             "{} {} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f}\n", ep,
+                             en, s.t, s.x, s.y, s.z, s.qx, s.qy, s.qz, s.qw);
+            }
+            std::fwrite(buf.data(), 1, buf.size(), stdout);
+            first = false;
+          }
+        }
+        if (a->json) fmt::print("\n]\n");
+        return 0;
+      };
+    }};
+
+}  // namespace

@@ -1,0 +1,356 @@
+#include "ingest/event_owl.h"
+
+#include <fmt/format.h>
+#include <raptor2/raptor2.h>
+
+#include <charconv>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "db/error.h"
+
+namespace placekb::ingest {
+namespace {
+
+constexpr std::string_view kRdf = "http://www.w3.org/1999/02/22-rdf-syntax-ns#";
+constexpr std::string_view kRdfs = "http://www.w3.org/2000/01/rdf-schema#";
+constexpr std::string_view kOwl = "http://www.w3.org/2002/07/owl#";
+
+bool starts_with(std::string_view s, std::string_view p) {
+  return s.substr(0, p.size()) == p;
+}
+bool ends_with(std::string_view s, std::string_view p) {
+  return s.size() >= p.size() && s.substr(s.size() - p.size()) == p;
+}
+
+std::string_view local_name(std::string_view iri) {
+  auto p = iri.find_last_of("#/");
+  return p == std::string_view::npos ? iri : iri.substr(p + 1);
+}
+
+bool is_event_type(std::string_view t) {
+  static const std::unordered_set<std::string_view> known = {
+      "UnrealExperiment",     "GraspingSomething", "PlacingSomething", "TouchingSituation",
+      "SupportedBySituation", "ContactSituation",  "KitchenEpisode",   "ParticleTranslation",
+      "PouringSomething",     "SlicingSomething",  "FlippingSomething"};
+  return known.count(t) || ends_with(t, "Situation") || ends_with(t, "Something") ||
+         starts_with(t, "Opening") || starts_with(t, "Closing");
+}
+
+struct Time {
+  std::string iri;  // or the literal's text
+  int line = 0;
+};
+
+struct Subject {
+  std::string iri;
+  int line = 0;
+  bool schema = false;
+  std::vector<std::string> types;  // full IRIs, without owl:NamedIndividual
+  std::optional<Time> start, end;
+  struct Part {
+    std::string role, iri;
+    int line;
+  };
+  std::vector<Part> parts;
+  std::optional<std::string> task_context;
+  std::vector<std::pair<std::string, int>> sub_actions;
+  std::optional<std::string> experiment;
+};
+
+struct Collector {
+  raptor_parser* parser = nullptr;
+  std::vector<Subject> subjects;
+  std::unordered_map<std::string, size_t> index;
+  size_t statements = 0;
+  std::optional<std::pair<int, std::string>> error;  // line, message
+  std::exception_ptr failure;
+
+  int line() const {
+    raptor_locator* loc = parser ? raptor_parser_get_locator(parser) : nullptr;
+    return loc ? loc->line : 0;
+  }
+  Subject& subject(const std::string& iri) {
+    auto [it, fresh] = index.emplace(iri, subjects.size());
+    if (fresh) {
+      subjects.push_back({});
+      subjects.back().iri = iri;
+      subjects.back().line = line();
+    }
+    return subjects[it->second];
+  }
+};
+
+std::string term_text(const raptor_term* t) {
+  if (!t) return {};
+  switch (t->type) {
+    case RAPTOR_TERM_TYPE_URI: {
+      size_t n = 0;
+      const unsigned char* s = raptor_uri_as_counted_string(t->value.uri, &n);
+      return std::string(reinterpret_cast<const char*>(s), n);
+    }
+    case RAPTOR_TERM_TYPE_LITERAL:
+      return std::string(reinterpret_cast<const char*>(t->value.literal.string),
+                         t->value.literal.string_len);
+    case RAPTOR_TERM_TYPE_BLANK:
+      return "_:" + std::string(reinterpret_cast<const char*>(t->value.blank.string),
+                                t->value.blank.string_len);
+    default:
+      return {};
+  }
+}
+
+void on_statement(void* user, raptor_statement* st) {
+  auto* c = static_cast<Collector*>(user);
+  if (c->failure) return;
+  try {
+    ++c->statements;
+    std::string s = term_text(st->subject), p = term_text(st->predicate), o = term_text(st->object);
+    std::string_view pl = local_name(p);
+    if (p == std::string(kRdf) + "type") {
+      Subject& sub = c->subject(s);
+      if (o == std::string(kOwl) + "NamedIndividual") return;
+      if (starts_with(o, kOwl) || starts_with(o, kRdfs) || starts_with(o, kRdf)) {
+        sub.schema = true;  // owl:Class, owl:ObjectProperty, owl:Ontology, rdf:Property...
+        return;
+      }
+      sub.types.push_back(o);
+      return;
+    }
+    if (starts_with(p, kOwl) || starts_with(p, kRdfs) || starts_with(p, kRdf)) return;
+    if (pl == "startTime" || pl == "endTime") {
+      Subject& sub = c->subject(s);
+      (pl == "startTime" ? sub.start : sub.end) = Time{o, c->line()};
+    } else if (pl == "objectActedOn" || pl == "performedBy" || pl == "inContact" ||
+               pl == "isSupported" || pl == "isSupporting") {
+      c->subject(s).parts.push_back({std::string(pl), o, c->line()});
+    } else if (pl == "taskContext") {
+      c->subject(s).task_context =
+          st->object->type == RAPTOR_TERM_TYPE_URI ? std::string(local_name(o)) : o;
+    } else if (pl == "subAction") {
+      c->subject(s).sub_actions.emplace_back(o, c->line());
+    } else if (pl == "experiment") {
+      c->subject(s).experiment = o;
+    }
+  } catch (...) {
+    c->failure = std::current_exception();
+  }
+}
+
+void on_log(void* user, raptor_log_message* m) {
+  auto* c = static_cast<Collector*>(user);
+  if (m->level < RAPTOR_LOG_LEVEL_ERROR || c->error) return;
+  try {
+    int line = m->locator ? m->locator->line : 0;
+    std::string text = m->text ? m->text : "unknown error";
+    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+    c->error = std::make_pair(line, std::move(text));
+  } catch (...) {
+    c->failure = std::current_exception();
+  }
+}
+
+struct WorldDeleter {
+  void operator()(raptor_world* w) const { raptor_free_world(w); }
+};
+struct ParserDeleter {
+  void operator()(raptor_parser* p) const { raptor_free_parser(p); }
+};
+struct UriDeleter {
+  void operator()(raptor_uri* u) const { raptor_free_uri(u); }
+};
+
+// libxml2 (under raptor2) keeps global state; OWL logs are small, so one at a time.
+std::mutex raptor_mutex;
+
+}  // namespace
+
+std::string kind_for_class(std::string_view cls) {
+  static const std::string_view starts[] = {
+      "Island", "Sink",     "Fridge",  "Oven",       "Drawer", "Table",  "Counter",
+      "Shelf",  "Cupboard", "Cabinet", "Dishwasher", "Stove",  "Kitchen"};
+  static const std::string_view ends[] = {"Area", "Drawer", "Counter", "Countertop", "Shelf"};
+  if (ends_with(cls, "Hand")) return "hand";
+  if (cls.find("Camera") != std::string_view::npos) return "camera";
+  for (auto s : starts) {
+    if (starts_with(cls, s)) return "surface";
+  }
+  for (auto e : ends) {
+    if (ends_with(cls, e)) return "surface";
+  }
+  return "object";
+}
+
+Episode parse_event_owl(const std::string& path, std::string_view bytes, const std::string& id) {
+  auto fail = [&](int line, const std::string& what) -> void {
+    throw Error(Error::Kind::InvalidInput, line > 0
+                                               ? fmt::format("{}: line {}: {}", path, line, what)
+                                               : fmt::format("{}: {}", path, what));
+  };
+  if (bytes.find_first_not_of(" \t\r\n") == std::string_view::npos) {
+    fail(1, "empty file (expected an RDF/XML event log)");
+  }
+
+  Collector c;
+  {
+    std::lock_guard lock(raptor_mutex);
+    std::unique_ptr<raptor_world, WorldDeleter> world(raptor_new_world());
+    if (!world) throw Error(Error::Kind::Internal, "raptor_new_world failed");
+    raptor_world_set_log_handler(world.get(), &c, &on_log);
+    if (raptor_world_open(world.get()) != 0)
+      throw Error(Error::Kind::Internal, "raptor_world_open failed");
+    std::unique_ptr<raptor_parser, ParserDeleter> parser(raptor_new_parser(world.get(), "rdfxml"));
+    if (!parser) throw Error(Error::Kind::Internal, "raptor2 has no rdfxml parser");
+    raptor_parser_set_option(parser.get(), RAPTOR_OPTION_NO_NET, nullptr, 1);
+    raptor_parser_set_option(parser.get(), RAPTOR_OPTION_NO_FILE, nullptr, 1);
+    c.parser = parser.get();
+    raptor_parser_set_statement_handler(parser.get(), &c, &on_statement);
+    std::error_code ec;
+    auto abs = std::filesystem::absolute(path, ec);
+    unsigned char* base_str = raptor_uri_filename_to_uri_string(abs.string().c_str());
+    std::unique_ptr<raptor_uri, UriDeleter> base(raptor_new_uri(world.get(), base_str));
+    raptor_free_memory(base_str);
+    if (!base) throw Error(Error::Kind::Internal, "raptor_new_uri failed");
+    int rc = raptor_parser_parse_start(parser.get(), base.get());
+    if (rc == 0) {
+      rc = raptor_parser_parse_chunk(
+          parser.get(), reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 1);
+    }
+    c.parser = nullptr;
+    if (c.failure) std::rethrow_exception(c.failure);
+    if (c.error)
+      fail(c.error->first, fmt::format("{} (expected well-formed RDF/XML)", c.error->second));
+    if (rc != 0) fail(0, "cannot parse as RDF/XML");
+  }
+  if (c.statements == 0) fail(0, "no RDF statements (expected an RDF/XML event log)");
+
+  Episode ep;
+  ep.id = id;
+  ep.name = id;
+  auto is_time = [](const Subject& s) {
+    if (starts_with(local_name(s.iri), "timepoint_")) return true;
+    for (const auto& t : s.types) {
+      if (local_name(t) == "TimePoint") return true;
+    }
+    return false;
+  };
+  auto parse_time = [&](const Subject& s, const std::optional<Time>& t, std::string_view prop) {
+    if (!t) {
+      fail(s.line, fmt::format("event '{}' has no knowrob:{} (expected a log:timepoint_<seconds>)",
+                               local_name(s.iri), prop));
+    }
+    std::string_view v = local_name(t->iri);
+    if (starts_with(v, "timepoint_")) v.remove_prefix(10);
+    double d = 0;
+    auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), d);
+    if (ec != std::errc() || end != v.data() + v.size() || !std::isfinite(d)) {
+      fail(t->line, fmt::format("knowrob:{} of '{}' is '{}' (expected log:timepoint_<seconds>)",
+                                prop, local_name(s.iri), t->iri));
+    }
+    return d;
+  };
+
+  std::unordered_map<std::string, size_t> entity_of;        // IRI -> index in ep.entities
+  std::unordered_map<std::string, size_t> event_of;         // IRI -> index in ep.events
+  std::unordered_map<std::string, std::string> name_owner;  // local name -> IRI
+  auto claim = [&](const std::string& iri, int line) {
+    std::string name(local_name(iri));
+    auto [it, fresh] = name_owner.emplace(name, iri);
+    if (!fresh && it->second != iri) {
+      fail(line, fmt::format("duplicate id '{}' ({} and {})", name, it->second, iri));
+    }
+    return name;
+  };
+  const Subject* experiment = nullptr;
+  for (const Subject& s : c.subjects) {
+    if (s.schema || is_time(s)) continue;
+    std::string type = s.types.empty() ? std::string(kOwl) + "Thing" : s.types.front();
+    std::string_view tl = local_name(type);
+    bool event = s.start || s.end || is_event_type(tl);
+    if (!event && s.types.empty() && s.parts.empty() && s.sub_actions.empty()) {
+      continue;  // only mentioned, never described (e.g. an owl:imports target)
+    }
+    if (!event) {
+      Entity en;
+      en.name = claim(s.iri, s.line);
+      en.cls = std::string(tl);
+      en.class_iri = type;
+      en.kind = kind_for_class(en.cls);
+      entity_of.emplace(s.iri, ep.entities.size());
+      ep.entities.push_back(std::move(en));
+      continue;
+    }
+    Event ev;
+    ev.name = claim(s.iri, s.line);
+    ev.type = std::string(tl);
+    ev.type_iri = type;
+    ev.start = parse_time(s, s.start, "startTime");
+    ev.end = parse_time(s, s.end, "endTime");
+    if (ev.end < ev.start) {
+      fail(s.end->line, fmt::format("event '{}' ends before it starts (start {}, end {}; expected "
+                                    "end >= start)",
+                                    ev.name, ev.start, ev.end));
+    }
+    ev.task_context = s.task_context;
+    if (tl == "UnrealExperiment") {
+      if (experiment) {
+        fail(s.line, fmt::format("a second knowrob:UnrealExperiment '{}' (the first is '{}'; "
+                                 "expected one per file)",
+                                 ev.name, local_name(experiment->iri)));
+      }
+      experiment = &s;
+      if (s.experiment && !s.experiment->empty()) ep.name = *s.experiment;
+      ep.start = ev.start;
+      ep.end = ev.end;
+    }
+    event_of.emplace(s.iri, ep.events.size());
+    ep.events.push_back(std::move(ev));
+  }
+  // Links, once every individual is known.
+  for (const Subject& s : c.subjects) {
+    auto ev = event_of.find(s.iri);
+    if (ev == event_of.end()) {
+      if (!s.parts.empty() && !s.schema && !is_time(s)) {
+        fail(s.parts.front().line,
+             fmt::format("'{}' has knowrob:{} but is not an event (expected knowrob:startTime "
+                         "and knowrob:endTime)",
+                         local_name(s.iri), s.parts.front().role));
+      }
+      continue;
+    }
+    Event& e = ep.events[ev->second];
+    for (const auto& p : s.parts) {
+      if (event_of.count(p.iri)) {
+        fail(p.line, fmt::format("event '{}' names the event '{}' as {} (expected an entity)",
+                                 e.name, local_name(p.iri), p.role));
+      }
+      auto en = entity_of.find(p.iri);
+      if (en == entity_of.end()) {
+        Entity ne;
+        ne.name = claim(p.iri, p.line);
+        ne.cls = class_from_id(ne.name);
+        ne.kind = "other";
+        en = entity_of.emplace(p.iri, ep.entities.size()).first;
+        ep.entities.push_back(std::move(ne));
+      }
+      e.participants.push_back({p.role, ep.entities[en->second].name});
+    }
+    for (const auto& [child, line] : s.sub_actions) {
+      auto ch = event_of.find(child);
+      if (ch == event_of.end()) {
+        fail(line, fmt::format("knowrob:subAction '{}' of '{}' is not an event in this log",
+                               local_name(child), e.name));
+      }
+      ep.sub_actions.emplace_back(e.name, ep.events[ch->second].name);
+    }
+  }
+  return ep;
+}
+
+}  // namespace placekb::ingest

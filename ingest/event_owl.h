@@ -1,0 +1,38 @@
+// The RobCoG OWL event log (RDF/XML, SPEC §1.2), parsed with raptor2.
+//
+// Mapping (it reads the triples, not the XML layout, so any RDF/XML serialisation works):
+// - owl:Class / owl:*Property / owl:Ontology declarations are schema, not individuals.
+// - An individual whose local name is timepoint_<seconds>, or that is typed
+//   knowrob:TimePoint, is a time: it becomes the number in its IRI, never an entity.
+// - An individual is an event when it has knowrob:startTime or knowrob:endTime, or when
+//   its type is a known event type (UnrealExperiment, GraspingSomething, PlacingSomething,
+//   TouchingSituation, SupportedBySituation, Opening.../Closing..., or any type ending in
+//   "Situation" or "Something"). Events need both times; end >= start.
+// - The (single) knowrob:UnrealExperiment gives the episode: its knowrob:experiment string
+//   is the name, its times the episode's; it is also stored as an event of its type.
+// - Every other individual is an entity of its rdf:type class (local name; the full IRI
+//   is kept). Its kind is guessed from the class name: a name starting with Island, Sink,
+//   Fridge, Oven, Drawer, Table, Counter, Shelf, Cupboard, Cabinet, Dishwasher, Stove or
+//   Kitchen, or ending in Area, Drawer, Counter, Countertop or Shelf is a surface;
+//   ...Hand a hand; ...Camera a camera; anything else an object.
+// - objectActedOn, performedBy, inContact, isSupported, isSupporting, taskContext and
+//   subAction carry over (matched by local name, any namespace). A participant that is
+//   not declared as an individual becomes an entity of kind other whose class is its
+//   id's prefix, as for pose-stream actors.
+// Errors name the file and the line raptor2 reports, e.g. "u_0.owl: line 12: ...".
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "ingest/episode.h"
+
+namespace placekb::ingest {
+
+// Throws Error(InvalidInput) for malformed XML/RDF and for events without times.
+Episode parse_event_owl(const std::string& path, std::string_view bytes, const std::string& id);
+
+// The kind the OWL mapping gives an entity of this local class name.
+std::string kind_for_class(std::string_view cls);
+
+}  // namespace placekb::ingest

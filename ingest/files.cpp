@@ -1,0 +1,145 @@
+#include "ingest/files.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "db/error.h"
+
+namespace placekb::ingest {
+namespace fs = std::filesystem;
+namespace {
+
+bool ends_with(const std::string& s, std::string_view suf) {
+  return s.size() >= suf.size() && s.compare(s.size() - suf.size(), suf.size(), suf) == 0;
+}
+bool starts_with(const std::string& s, std::string_view pre) {
+  return s.size() >= pre.size() && s.compare(0, pre.size(), pre) == 0;
+}
+
+enum class Role { Event, Raw, Lone, Other };
+
+struct Classified {
+  Role role = Role::Other;
+  std::string id;
+  LogFormat format = LogFormat::Json;
+};
+
+Classified classify(const fs::path& p) {
+  std::string name = p.filename().string();
+  std::string ext = p.extension().string();
+  std::string stem = p.stem().string();
+  Classified c;
+  if (ext != ".json" && ext != ".owl") return c;
+  LogFormat fmt = ext == ".owl" ? LogFormat::Owl : LogFormat::Json;
+  if (starts_with(stem, "EventData_") && stem.size() > 10) {
+    return {Role::Event, stem.substr(10), fmt};
+  }
+  if (ends_with(stem, "_EventData") && stem.size() > 10) {
+    return {Role::Event, stem.substr(0, stem.size() - 10), fmt};
+  }
+  if (ext == ".json" && starts_with(stem, "RawData_") && stem.size() > 8) {
+    return {Role::Raw, stem.substr(8), fmt};
+  }
+  if (ext == ".json" && ends_with(stem, "_RawData") && stem.size() > 8) {
+    return {Role::Raw, stem.substr(0, stem.size() - 8), fmt};
+  }
+  if (ext == ".json") return {Role::Lone, stem, LogFormat::LoneJson};
+  return c;
+}
+
+}  // namespace
+
+Discovery discover(const std::vector<std::string>& paths) {
+  std::set<std::string> files;  // canonical paths, for de-duplication
+  std::vector<fs::path> ordered;
+  auto add = [&](const fs::path& p) {
+    std::error_code ec;
+    auto canon = fs::weakly_canonical(p, ec).string();
+    if (ec) canon = p.string();
+    if (files.insert(canon).second) ordered.push_back(p);
+  };
+  for (const auto& arg : paths) {
+    fs::path p(arg);
+    std::error_code ec;
+    auto st = fs::status(p, ec);
+    if (ec || !fs::exists(st)) {
+      throw Error(Error::Kind::InvalidInput, fmt::format("{}: no such file or directory", arg));
+    }
+    if (fs::is_directory(st)) {
+      for (auto it = fs::recursive_directory_iterator(
+               p, fs::directory_options::skip_permission_denied, ec);
+           it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        if (ec) break;
+        if (it->is_regular_file(ec)) add(it->path());
+      }
+      if (ec) {
+        throw Error(Error::Kind::InvalidInput, fmt::format("{}: {}", arg, ec.message()));
+      }
+    } else {
+      add(p);
+    }
+  }
+
+  Discovery out;
+  // (directory, id) -> candidate; lone JSONs only count where no named log has the id.
+  std::map<std::pair<std::string, std::string>, Candidate> events;
+  std::map<std::pair<std::string, std::string>, std::string> raws;
+  std::map<std::pair<std::string, std::string>, std::string> lones;
+  for (const auto& p : ordered) {
+    Classified c = classify(p);
+    std::string dir = p.parent_path().string();
+    auto key = std::make_pair(dir, c.id);
+    switch (c.role) {
+      case Role::Other:
+        out.skipped.push_back(fmt::format("{}: not a RobCoG log", p.string()));
+        break;
+      case Role::Event: {
+        auto [it, fresh] = events.try_emplace(key, Candidate{c.id, p.string(), c.format, {}});
+        if (!fresh) {
+          throw Error(Error::Kind::Conflict,
+                      fmt::format("{}: two event logs for episode id '{}': {} and {}", dir, c.id,
+                                  it->second.event_path, p.string()));
+        }
+        break;
+      }
+      case Role::Raw: {
+        auto [it, fresh] = raws.try_emplace(key, p.string());
+        if (!fresh) {
+          throw Error(Error::Kind::Conflict,
+                      fmt::format("{}: two pose streams for episode id '{}': {} and {}", dir, c.id,
+                                  it->second, p.string()));
+        }
+        break;
+      }
+      case Role::Lone:
+        lones.emplace(key, p.string());
+        break;
+    }
+  }
+  for (auto& [key, path] : lones) {
+    if (events.count(key)) {
+      out.skipped.push_back(fmt::format(
+          "{}: not a RobCoG log (episode id '{}' has a named event log)", path, key.second));
+      continue;
+    }
+    events.emplace(key, Candidate{key.second, path, LogFormat::LoneJson, {}});
+  }
+  for (auto& [key, path] : raws) {
+    auto it = events.find(key);
+    if (it == events.end()) {
+      out.skipped.push_back(fmt::format(
+          "{}: pose stream without an event log for episode id '{}' (skipped)", path, key.second));
+      continue;
+    }
+    it->second.raw_path = path;
+  }
+  for (auto& [key, cand] : events) out.candidates.push_back(std::move(cand));
+  std::sort(out.skipped.begin(), out.skipped.end());
+  return out;
+}
+
+}  // namespace placekb::ingest

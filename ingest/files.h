@@ -1,0 +1,37 @@
+// Finding RobCoG files and grouping them into episodes (SPEC §1).
+//
+// Naming forms: EventData_<id>.{json,owl} with RawData_<id>.json, and the 2016 form
+// <id>_EventData.{owl,json} with <id>_RawData.json. Any other *.json is a candidate
+// "lone" event log whose content decides (it must say "format": "robcog-events/1"); its
+// id is the file's stem. Files pair by (directory, id): a RawData pairs with the event
+// log of the same id in the same directory.
+//
+// A RawData without an event log is skipped with a report line: the episode's name,
+// entities and time span come from the event log, so poses alone do not make one.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace placekb::ingest {
+
+enum class LogFormat { Json, Owl, LoneJson };
+
+struct Candidate {
+  std::string id;
+  std::string event_path;
+  LogFormat format = LogFormat::Json;
+  std::string raw_path;  // empty when there is none
+};
+
+struct Discovery {
+  std::vector<Candidate> candidates;  // sorted by (directory, id): a stable write order
+  std::vector<std::string> skipped;   // "path: reason", once per file
+};
+
+// Walks files and directories (recursively, following no symlinked directories twice).
+// Throws Error(InvalidInput) for a path that does not exist, and Error(Conflict) when two
+// event logs (or two RawData files) claim the same id in one directory.
+Discovery discover(const std::vector<std::string>& paths);
+
+}  // namespace placekb::ingest

@@ -1,0 +1,387 @@
+#include "ingest/ingest.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "db/error.h"
+#include "ingest/event_json.h"
+#include "ingest/event_owl.h"
+#include "ingest/files.h"
+#include "ingest/hash.h"
+#include "ingest/rawdata.h"
+#include "ingest/writer.h"
+
+namespace placekb::ingest {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw Error(Error::Kind::InvalidInput,
+                fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw Error(Error::Kind::InvalidInput, fmt::format("{}: read error", path));
+  return std::move(ss).str();
+}
+
+// A parsed event log, ready for the writer.
+struct Parsed {
+  bool skip = false;
+  std::string skip_reason;
+  Episode ep;
+  EpisodeSource src;
+};
+
+constexpr uintmax_t kMaxLoneJson = 256u << 20;
+
+Parsed parse_candidate(const Candidate& c, const Options& opts) {
+  Parsed p;
+  if (c.format == LogFormat::LoneJson) {
+    std::error_code ec;
+    auto size = std::filesystem::file_size(c.event_path, ec);
+    if (!ec && size > kMaxLoneJson) {
+      p.skip = true;
+      p.skip_reason = "not a RobCoG log (too large for an event log)";
+      return p;
+    }
+  }
+  std::string bytes = read_file(c.event_path);
+  if (c.format == LogFormat::Owl) {
+    p.ep = parse_event_owl(c.event_path, bytes, c.id);
+  } else {
+    auto r = parse_event_json(c.event_path, bytes, c.id, c.format == LogFormat::LoneJson);
+    if (!r.is_event_log) {
+      p.skip = true;
+      p.skip_reason = "not a RobCoG log: " + r.not_a_log_reason;
+      return p;
+    }
+    p.ep = std::move(r.episode);
+  }
+  Episode& ep = p.ep;
+  // Without an explicit span, the episode spans its events.
+  if (!ep.start || !ep.end) {
+    std::optional<double> lo, hi;
+    for (const Event& e : ep.events) {
+      lo = lo ? std::min(*lo, e.start) : e.start;
+      hi = hi ? std::max(*hi, e.end) : e.end;
+    }
+    if (!ep.start) ep.start = lo;
+    if (!ep.end) ep.end = hi;
+  }
+  p.src.kitchen = ep.kitchen.value_or(opts.kitchen);
+  p.src.human = ep.human.value_or(opts.human);
+  p.src.context = ep.context.value_or(opts.context);
+  p.src.table = ep.table.value_or(opts.table);
+  p.src.event_path = c.event_path;
+  p.src.raw_path = c.raw_path;
+  p.src.event_hash = hash_bytes(bytes.data(), bytes.size());
+  return p;
+}
+
+RawDataOptions raw_options(const Options& opts) {
+  RawDataOptions r;
+  if (opts.rawdata_window) r.window = opts.rawdata_window;
+  if (opts.rawdata_batch) r.batch = opts.rawdata_batch;
+  return r;
+}
+
+// Progress lines on stderr ("\r" rewrites), at most a few per second.
+class Progress {
+ public:
+  Progress(bool on, size_t total) : on_(on), total_(total) {}
+  ~Progress() {
+    if (on_ && shown_) std::fputs("\n", stderr);
+  }
+  void update(size_t i, const std::string& name, uint64_t samples, bool force = false) {
+    if (!on_) return;
+    auto now = Clock::now();
+    if (!force && now - last_ < std::chrono::milliseconds(250)) return;
+    last_ = now;
+    shown_ = true;
+    std::fprintf(stderr, "\r\033[K[%zu/%zu] %s: %llu pose samples", i + 1, total_, name.c_str(),
+                 static_cast<unsigned long long>(samples));
+    std::fflush(stderr);
+  }
+
+ private:
+  bool on_;
+  size_t total_;
+  bool shown_ = false;
+  Clock::time_point last_{};
+};
+
+EpisodeResult failed(const std::string& name, const std::exception& e) {
+  EpisodeResult r;
+  r.name = name;
+  r.status = EpisodeResult::Status::Failed;
+  r.error = e.what();
+  return r;
+}
+
+// ---- one thread ------------------------------------------------------------------------
+void run_inline(const std::vector<Candidate>& cands, Writer& writer, const Options& opts,
+                Report& report) {
+  Progress progress(opts.progress, cands.size());
+  for (size_t i = 0; i < cands.size(); ++i) {
+    const Candidate& c = cands[i];
+    std::string name = c.id;
+    try {
+      Parsed p = parse_candidate(c, opts);
+      if (p.skip) {
+        report.skipped.push_back(fmt::format("{}: {}", c.event_path, p.skip_reason));
+        if (!c.raw_path.empty()) {
+          report.skipped.push_back(fmt::format("{}: its event log was skipped", c.raw_path));
+        }
+        continue;
+      }
+      name = p.ep.name;
+      progress.update(i, name, 0, true);
+      auto status = writer.begin(p.ep, p.src, [&] { return hash_file(c.raw_path); });
+      if (status == EpisodeResult::Status::Unchanged) {
+        EpisodeResult r;
+        r.name = name;
+        r.status = status;
+        report.episodes.push_back(r);
+        continue;
+      }
+      std::optional<uint64_t> raw_hash;
+      if (!c.raw_path.empty()) {
+        RawDataReader reader(c.raw_path, p.ep.entities, raw_options(opts));
+        reader.run([&](PoseBatch& b) {
+          writer.add(b);
+          progress.update(i, name, reader.samples());
+          return true;
+        });
+        raw_hash = reader.content_hash();
+      }
+      report.episodes.push_back(writer.finish(raw_hash));
+    } catch (const Error& e) {
+      writer.abort();
+      if (!opts.keep_going) throw;
+      report.episodes.push_back(failed(name, e));
+    }
+  }
+}
+
+// ---- N parser threads, one writer ------------------------------------------------------
+struct Job {
+  enum class State { Pending, Parsed, Failed };
+  enum class Go { Wait, Stream, Cancel };
+  State state = State::Pending;
+  Go go = Go::Wait;
+  Parsed parsed;
+  std::exception_ptr error;  // parse error, or pose stream error once done
+  std::deque<PoseBatch> queue;
+  bool done = false;  // the pose stream is finished (or was cancelled)
+  std::optional<uint64_t> raw_hash;
+  uint64_t samples = 0;
+};
+
+constexpr size_t kQueueBatches = 4;  // bounded: at most this many batches wait per episode
+
+void run_parallel(const std::vector<Candidate>& cands, Writer& writer, const Options& opts,
+                  Report& report) {
+  std::vector<Job> jobs(cands.size());
+  std::mutex mu;
+  std::condition_variable cv;
+  std::atomic<size_t> next{0};
+  bool cancel_all = false;
+
+  auto worker = [&]() {
+    for (;;) {
+      size_t i = next.fetch_add(1);
+      if (i >= jobs.size()) return;
+      Job& j = jobs[i];
+      const Candidate& c = cands[i];
+      Parsed p;
+      std::exception_ptr err;
+      try {
+        p = parse_candidate(c, opts);
+      } catch (...) {
+        err = std::current_exception();
+      }
+      {
+        std::unique_lock lock(mu);
+        if (err) {
+          j.error = err;
+          j.state = Job::State::Failed;
+        } else {
+          j.parsed = std::move(p);
+          j.state = Job::State::Parsed;
+        }
+        cv.notify_all();
+        if (err || j.parsed.skip || c.raw_path.empty()) continue;
+        cv.wait(lock, [&] { return j.go != Job::Go::Wait || cancel_all; });
+        if (j.go != Job::Go::Stream || cancel_all) {
+          j.done = true;
+          cv.notify_all();
+          continue;
+        }
+      }
+      std::exception_ptr stream_err;
+      std::optional<uint64_t> hash;
+      try {
+        RawDataReader reader(c.raw_path, jobs[i].parsed.ep.entities, raw_options(opts));
+        bool complete = reader.run([&](PoseBatch& b) {
+          std::unique_lock lock(mu);
+          cv.wait(lock, [&] {
+            return j.queue.size() < kQueueBatches || j.go == Job::Go::Cancel || cancel_all;
+          });
+          if (j.go == Job::Go::Cancel || cancel_all) return false;
+          j.queue.push_back(std::move(b));
+          j.samples = reader.samples();
+          cv.notify_all();
+          return true;
+        });
+        if (complete) hash = reader.content_hash();
+      } catch (...) {
+        stream_err = std::current_exception();
+      }
+      std::unique_lock lock(mu);
+      j.error = stream_err;
+      j.raw_hash = hash;
+      j.done = true;
+      cv.notify_all();
+    }
+  };
+
+  size_t nthreads = std::min<size_t>(static_cast<size_t>(std::max(opts.jobs, 1)), jobs.size());
+  std::vector<std::thread> threads;
+  for (size_t t = 0; t < nthreads; ++t) threads.emplace_back(worker);
+  auto stop = [&]() {
+    {
+      std::lock_guard lock(mu);
+      cancel_all = true;
+      cv.notify_all();
+    }
+    for (auto& t : threads) t.join();
+    threads.clear();
+  };
+
+  Progress progress(opts.progress, cands.size());
+  try {
+    for (size_t i = 0; i < jobs.size(); ++i) {
+      Job& j = jobs[i];
+      const Candidate& c = cands[i];
+      {
+        std::unique_lock lock(mu);
+        cv.wait(lock, [&] { return j.state != Job::State::Pending; });
+      }
+      std::string name = c.id;
+      try {
+        if (j.state == Job::State::Failed) std::rethrow_exception(j.error);
+        Parsed& p = j.parsed;
+        if (p.skip) {
+          report.skipped.push_back(fmt::format("{}: {}", c.event_path, p.skip_reason));
+          if (!c.raw_path.empty()) {
+            report.skipped.push_back(fmt::format("{}: its event log was skipped", c.raw_path));
+          }
+          continue;
+        }
+        name = p.ep.name;
+        progress.update(i, name, 0, true);
+        auto status = writer.begin(p.ep, p.src, [&] { return hash_file(c.raw_path); });
+        if (status == EpisodeResult::Status::Unchanged || c.raw_path.empty()) {
+          {
+            std::lock_guard lock(mu);
+            j.go = Job::Go::Cancel;
+            cv.notify_all();
+          }
+          if (status == EpisodeResult::Status::Unchanged) {
+            EpisodeResult r;
+            r.name = name;
+            r.status = status;
+            report.episodes.push_back(r);
+          } else {
+            report.episodes.push_back(writer.finish(std::nullopt));
+          }
+          continue;
+        }
+        {
+          std::lock_guard lock(mu);
+          j.go = Job::Go::Stream;
+          cv.notify_all();
+        }
+        for (;;) {
+          PoseBatch b;
+          uint64_t seen = 0;
+          {
+            std::unique_lock lock(mu);
+            cv.wait(lock, [&] { return !j.queue.empty() || j.done; });
+            if (j.queue.empty()) break;  // done
+            b = std::move(j.queue.front());
+            j.queue.pop_front();
+            seen = j.samples;
+            cv.notify_all();
+          }
+          writer.add(b);
+          progress.update(i, name, seen);
+        }
+        if (j.error) std::rethrow_exception(j.error);
+        report.episodes.push_back(writer.finish(j.raw_hash));
+      } catch (const Error& e) {
+        {
+          std::lock_guard lock(mu);
+          j.go = Job::Go::Cancel;
+          cv.notify_all();
+        }
+        writer.abort();
+        if (!opts.keep_going) throw;
+        report.episodes.push_back(failed(name, e));
+      }
+      std::lock_guard lock(mu);
+      j.parsed = Parsed{};  // free the episode's memory
+      j.queue.clear();
+    }
+  } catch (...) {
+    stop();
+    throw;
+  }
+  stop();
+}
+
+}  // namespace
+
+Report ingest_paths(const db::Store& store, const std::vector<std::string>& paths,
+                    const Options& opts) {
+  if (store.read_only()) {
+    throw Error(Error::Kind::Permission, fmt::format("{}: the store is read-only", store.path()));
+  }
+  Discovery found = discover(paths);
+  Report report;
+  report.skipped = std::move(found.skipped);
+  // Without keep_going the whole call is one transaction: a bad episode leaves the store
+  // exactly as it was. With keep_going every episode commits on its own.
+  std::optional<db::Transaction> all;
+  if (!opts.keep_going) all.emplace(store);
+  {
+    Writer writer(store, opts, /*per_episode_txn=*/opts.keep_going);
+    if (opts.jobs <= 1) {
+      run_inline(found.candidates, writer, opts, report);
+    } else {
+      run_parallel(found.candidates, writer, opts, report);
+    }
+  }
+  if (all) all->commit();
+  return report;
+}
+
+}  // namespace placekb::ingest

@@ -1,0 +1,213 @@
+#include "ingest/writer.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <map>
+
+#include "db/error.h"
+#include "ingest/hash.h"
+
+namespace placekb::ingest {
+namespace {
+
+std::string json_string(std::string_view s) {
+  std::string out = "\"";
+  for (char c : s) {
+    auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20) {
+      out += fmt::format("\\u{:04x}", u);
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+std::string content_hash(const EpisodeSource& src, std::optional<uint64_t> raw_hash) {
+  std::string text = fmt::format(
+      "placekb-episode/1\nkitchen={}\nhuman={}\ncontext={}\ntable={}\nevents={}\nraw={}\n",
+      src.kitchen, src.human, src.context, src.table, hex64(src.event_hash),
+      raw_hash ? hex64(*raw_hash) : "none");
+  return "xxh64:" + hex64(hash_bytes(text.data(), text.size()));
+}
+
+Writer::Writer(const db::Store& store, const Options& opts, bool per_episode_txn)
+    : store_(store), opts_(opts), per_episode_txn_(per_episode_txn) {
+  find_ = store.prepare("SELECT id, content_hash FROM episodes WHERE name = ?");
+  delete_ = store.prepare("DELETE FROM episodes WHERE id = ?");
+  insert_episode_ = store.prepare(
+      "INSERT INTO episodes(name, kitchen, human, context, table_name, start_time, end_time, "
+      "source_files, content_hash) VALUES (?,?,?,?,?,?,?,?,?)");
+  insert_entity_ = store.prepare(
+      "INSERT INTO entities(episode_id, name, class, class_iri, kind, x, y, z, qx, qy, qz, qw, "
+      "sx, sy, sz) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+  insert_event_ = store.prepare(
+      "INSERT INTO events(episode_id, name, type, type_iri, start_time, end_time, task_context) "
+      "VALUES (?,?,?,?,?,?,?)");
+  insert_part_ = store.prepare(
+      "INSERT INTO event_participants(event_pk, role, ord, entity_pk) VALUES (?,?,?,?)");
+  insert_sub_ =
+      store.prepare("INSERT OR IGNORE INTO sub_actions(parent_pk, child_pk) VALUES (?,?)");
+  upsert_surface_ = store.prepare(
+      "INSERT INTO surfaces(kitchen, name, x, y, z, qx, qy, qz, qw, sx, sy, sz) "
+      "VALUES (?,?,?,?,?,?,?,?,?,?,?,?) ON CONFLICT(kitchen, name) DO UPDATE SET "
+      "x=excluded.x, y=excluded.y, z=excluded.z, qx=excluded.qx, qy=excluded.qy, "
+      "qz=excluded.qz, qw=excluded.qw, sx=excluded.sx, sy=excluded.sy, sz=excluded.sz");
+  set_hash_ = store.prepare("UPDATE episodes SET content_hash = ? WHERE id = ?");
+}
+
+Writer::~Writer() = default;
+
+EpisodeResult::Status Writer::begin(const Episode& ep, const EpisodeSource& src,
+                                    const std::function<uint64_t()>& raw_hash) {
+  src_ = src;
+  current_ = EpisodeResult{};
+  current_.name = ep.name;
+  entity_pks_.clear();
+  poses_.reset();
+
+  std::optional<int64_t> existing;
+  std::string full_hash;
+  find_.bind(1, ep.name);
+  std::string stored_hash;
+  if (find_.step()) {
+    existing = find_.int64(0);
+    stored_hash = find_.text(1);
+  }
+  find_.reset();
+  if (existing) {
+    full_hash = content_hash(
+        src, src.raw_path.empty() ? std::nullopt : std::optional<uint64_t>(raw_hash()));
+    if (full_hash == stored_hash) {
+      current_.status = EpisodeResult::Status::Unchanged;
+      current_.episode_id = *existing;
+      return current_.status;
+    }
+    if (!opts_.replace) {
+      throw Error(Error::Kind::Conflict,
+                  fmt::format("{}: episode '{}' is already in the store with different content "
+                              "(expected identical files; use --replace to overwrite it)",
+                              src.event_path, ep.name));
+    }
+  }
+  current_.status = existing ? EpisodeResult::Status::Replaced : EpisodeResult::Status::Added;
+  if (per_episode_txn_) txn_.emplace(store_);
+  if (existing) delete_.bind(1, *existing).run();
+
+  std::string sources = "[" + json_string(src.event_path);
+  if (!src.raw_path.empty()) sources += "," + json_string(src.raw_path);
+  sources += "]";
+  // Until finish() stores the real hash, the row carries one that matches no content.
+  insert_episode_
+      .bind_all(ep.name, src.kitchen, src.human, src.context, src.table, ep.start, ep.end, sources,
+                std::string("pending"))
+      .run();
+  current_.episode_id = store_.last_insert_rowid();
+  kitchen_ = src.kitchen;
+
+  std::unordered_map<std::string, int64_t> entity_pk;
+  for (const Entity& en : ep.entities) {
+    auto& s = insert_entity_;
+    s.bind(1, current_.episode_id).bind(2, en.name).bind(3, en.cls);
+    if (en.class_iri.empty())
+      s.bind(4, nullptr);
+    else
+      s.bind(4, en.class_iri);
+    s.bind(5, en.kind);
+    for (int i = 0; i < 7; ++i) {
+      if (en.pose)
+        s.bind(6 + i, (*en.pose)[i]);
+      else
+        s.bind(6 + i, nullptr);
+    }
+    for (int i = 0; i < 3; ++i) {
+      if (en.size)
+        s.bind(13 + i, (*en.size)[i]);
+      else
+        s.bind(13 + i, nullptr);
+    }
+    s.run();
+    int64_t pk = store_.last_insert_rowid();
+    entity_pks_.push_back(pk);
+    entity_pk.emplace(en.name, pk);
+    if (en.pose && en.size) {
+      upsert_surface_.bind(1, src.kitchen).bind(2, en.name);
+      for (int i = 0; i < 7; ++i) upsert_surface_.bind(3 + i, (*en.pose)[i]);
+      for (int i = 0; i < 3; ++i) upsert_surface_.bind(10 + i, (*en.size)[i]);
+      upsert_surface_.run();
+    }
+  }
+  std::unordered_map<std::string, int64_t> event_pk;
+  for (const Event& ev : ep.events) {
+    auto& s = insert_event_;
+    s.bind(1, current_.episode_id).bind(2, ev.name).bind(3, ev.type);
+    if (ev.type_iri.empty())
+      s.bind(4, nullptr);
+    else
+      s.bind(4, ev.type_iri);
+    s.bind(5, ev.start).bind(6, ev.end).bind(7, ev.task_context);
+    s.run();
+    int64_t pk = store_.last_insert_rowid();
+    event_pk.emplace(ev.name, pk);
+    std::map<std::string, int> ord;
+    for (const Participant& p : ev.participants) {
+      auto it = entity_pk.find(p.entity);
+      if (it == entity_pk.end()) {
+        throw Error(Error::Kind::Internal,
+                    fmt::format("event {} names undeclared entity {}", ev.name, p.entity));
+      }
+      insert_part_.bind_all(pk, p.role, ord[p.role]++, it->second).run();
+    }
+  }
+  for (const auto& [parent, child] : ep.sub_actions) {
+    insert_sub_.bind_all(event_pk.at(parent), event_pk.at(child)).run();
+  }
+  current_.entities = ep.entities.size();
+  current_.events = ep.events.size();
+  poses_.emplace(store_);
+  return current_.status;
+}
+
+void Writer::add(PoseBatch& batch) {
+  if (!batch.new_entities.empty()) {
+    if (batch.first_new != entity_pks_.size()) {
+      throw Error(Error::Kind::Internal, "pose batch entities out of order");
+    }
+    for (const Entity& en : batch.new_entities) {
+      auto& s = insert_entity_;
+      s.bind(1, current_.episode_id).bind(2, en.name).bind(3, en.cls).bind(4, nullptr);
+      s.bind(5, en.kind);
+      for (int i = 6; i <= 15; ++i) s.bind(i, nullptr);
+      s.run();
+      entity_pks_.push_back(store_.last_insert_rowid());
+    }
+    current_.entities += batch.new_entities.size();
+  }
+  for (const auto& item : batch.samples) poses_->add(entity_pks_[item.entity], item.s);
+  current_.samples += batch.samples.size();
+}
+
+EpisodeResult Writer::finish(std::optional<uint64_t> raw_hash) {
+  poses_->flush();
+  current_.samples = poses_->samples_written();  // a repeated t replaces, so count chunks
+  poses_.reset();
+  set_hash_.bind(1, content_hash(src_, raw_hash)).bind(2, current_.episode_id).run();
+  if (txn_) {
+    txn_->commit();
+    txn_.reset();
+  }
+  return current_;
+}
+
+void Writer::abort() {
+  poses_.reset();
+  txn_.reset();  // rolls back
+}
+
+}  // namespace placekb::ingest
