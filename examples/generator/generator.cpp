@@ -79,48 +79,48 @@ class Rng {
 
 enum class Opener { Drawer, FridgeDoor };
 
-struct StorageSpec {  // where in a storage surface objects lie (from the CSV's from-x/-y)
-  size_t surface;     // index into storage_surfaces()
-  double x0, x1, y0, y1;
-  double yaw_mu, yaw_sd;
+struct StorageSpec {
+  size_t surface;  // index into storage_surfaces()
   Opener opener;
   double pull;  // direction (sign of x) in which the drawer/door opens
 };
 
 const std::vector<StorageSpec>& storage_specs() {
   static const std::vector<StorageSpec> s = {
-      {0, 0.91, 1.43, 0.82, 1.20, kPi, 0.08, Opener::Drawer, -1},
-      {1, 0.92, 1.19, 0.71, 1.17, 0.0, 0.09, Opener::Drawer, -1},
-      {2, -0.95, -0.57, 0.69, 1.90, -0.40, 0.45, Opener::Drawer, +1},
-      {3, -1.21, -0.66, 0.92, 1.80, 0.09, 0.13, Opener::Drawer, +1},
-      {4, 1.257, 1.310, 1.402, 1.457, 1.75, 0.015, Opener::Drawer, -1},
-      {5, 1.12, 1.23, -1.31, -1.09, 1.44, 0.18, Opener::FridgeDoor, -1},
-      {6, 1.644, 1.675, -0.961, -0.923, 0.014, 0.06, Opener::FridgeDoor, -1},
+      {0, Opener::Drawer, -1},     {1, Opener::Drawer, -1}, {2, Opener::Drawer, +1},
+      {3, Opener::Drawer, +1},     {4, Opener::Drawer, -1}, {5, Opener::FridgeDoor, -1},
+      {6, Opener::FridgeDoor, -1},
   };
   return s;
 }
 
+// Per type: where in its storage it lies (the box spanned by the thesis CSV's from-x and
+// from-y for that type, and the circular mean and spread of its from-orient).
 struct TypeInfo {
   std::string_view type;
   size_t storage;  // index into storage_specs()
+  double x0, x1, y0, y1;
+  double yaw_mu, yaw_sd;
   double height;   // m; the pose is the object's centre
   double p_right;  // probability of the right hand (the CSV's arm ratio per type)
 };
 
 const TypeInfo& type_info(std::string_view type) {
   static const std::vector<TypeInfo> t = {
-      {"BowlLarge", 2, 0.07, 0.78},
-      {"PlateClassic28", 3, 0.02, 0.77},
-      {"SpoonSoup", 0, 0.012, 0.77},
-      {"SpoonDessert", 0, 0.01, 0.67},
-      {"KnifeTable", 0, 0.01, 0.52},
-      {"ForkTable", 0, 0.01, 0.50},
-      {"Cup", 1, 0.09, 0.63},
-      {"GlassRound", 1, 0.10, 0.63},
-      {"JaNougatBits", 4, 0.30, 0.17},
-      {"KoellnMuesliKnusperHonigNuss", 4, 0.28, 0.20},
-      {"BaerenMarkeFrischeAlpenmilch38", 5, 0.20, 0.68},
-      {"HohesCOrange", 6, 0.25, 0.08},
+      {"BowlLarge", 2, -0.952, -0.569, 0.688, 1.902, -0.39, 0.49, 0.07, 0.78},
+      {"PlateClassic28", 3, -1.212, -0.663, 0.920, 1.804, 0.09, 0.13, 0.02, 0.77},
+      {"SpoonSoup", 0, 0.935, 1.436, 0.819, 0.981, kPi, 0.06, 0.012, 0.77},
+      {"SpoonDessert", 0, 0.906, 1.169, 0.964, 1.000, kPi, 0.2, 0.01, 0.67},
+      {"KnifeTable", 0, 0.950, 1.399, 1.136, 1.203, 3.07, 0.1, 0.01, 0.52},
+      // Not in the thesis export: between the dessert spoons and the knives.
+      {"ForkTable", 0, 0.950, 1.399, 1.030, 1.110, kPi, 0.1, 0.01, 0.50},
+      {"Cup", 1, 0.915, 1.188, 1.040, 1.169, 0.03, 0.1, 0.09, 0.63},
+      {"GlassRound", 1, 0.947, 1.193, 0.707, 0.711, -0.01, 0.08, 0.10, 0.63},
+      {"JaNougatBits", 4, 1.257, 1.310, 1.402, 1.457, 1.75, 0.015, 0.30, 0.17},
+      // Not in the thesis export: beside the JaNougatBits.
+      {"KoellnMuesliKnusperHonigNuss", 4, 1.257, 1.310, 1.340, 1.390, 1.75, 0.03, 0.28, 0.20},
+      {"BaerenMarkeFrischeAlpenmilch38", 5, 1.118, 1.231, -1.308, -1.090, 1.44, 0.18, 0.20, 0.68},
+      {"HohesCOrange", 6, 1.644, 1.675, -0.961, -0.923, 0.01, 0.06, 0.25, 0.08},
   };
   for (const auto& i : t)
     if (i.type == type) return i;
@@ -317,7 +317,9 @@ Pose eval(const Segment& s, double t) {
   Pose p;
   p.x = s.a.x + (s.b.x - s.a.x) * m + env * j[0];
   p.y = s.a.y + (s.b.y - s.a.y) * m + env * j[1];
-  p.z = s.a.z + (s.b.z - s.a.z) * m + 4 * s.arc * m * (1 - m) + env * j[2];
+  // The arc clears the higher end by s.arc (lifting out of a drawer onto the table).
+  const double h = s.arc + std::abs(s.b.z - s.a.z) / 2;
+  p.z = s.a.z + (s.b.z - s.a.z) * m + 4 * h * m * (1 - m) + env * j[2];
   p.yaw = wrap(s.a.yaw + wrap(s.b.yaw - s.a.yaw) * m);
   return p;
 }
@@ -379,7 +381,8 @@ class Episode {
     Segment s{ent, t0, t1, a, b, arc, jitter, {}, {}};
     for (int ax = 0; ax < 3; ++ax)
       for (int k = 0; k < 2; ++k) {
-        s.freq[ax][k] = rng_.uniform(0.8, 4.0);
+        s.freq[ax][k] = k == 0 ? rng_.uniform(1.5, 2.5)
+                               : rng_.uniform(3.5, 5.0);  // distinct bands: no cancelling
         s.phase[ax][k] = rng_.uniform(0, 2 * kPi);
       }
     segments_.push_back(s);
@@ -436,8 +439,8 @@ void Episode::act(const std::vector<Item>& items) {
     const Surface& store = storage_surfaces()[sp.surface];
     surface_entity(store);  // declared with pose and size on first use
 
-    Pose from{round4(rng_.uniform(sp.x0, sp.x1)), round4(rng_.uniform(sp.y0, sp.y1)),
-              round4(store.top() + ti.height / 2), wrap(rng_.normal(sp.yaw_mu, sp.yaw_sd))};
+    Pose from{round4(rng_.uniform(ti.x0, ti.x1)), round4(rng_.uniform(ti.y0, ti.y1)),
+              round4(store.top() + ti.height / 2), wrap(rng_.normal(ti.yaw_mu, ti.yaw_sd))};
     double to_yaw = std::isnan(item.yaw) ? wrap(from.yaw + rng_.normal(0, 0.3)) : item.yaw;
     Pose to{round4(item.x), round4(item.y), round4(table.top() + ti.height / 2 + item.z_extra),
             to_yaw};
