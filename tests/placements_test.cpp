@@ -10,6 +10,7 @@
 
 #include "db/poses.h"
 #include "db/store.h"
+#include "ingest/ingest.h"
 #include "reasoner/geometry.h"
 #include "reasoner/placements.h"
 #include "tests/test_support.h"
@@ -382,4 +383,65 @@ TEST_CASE("extraction inside a caller's transaction nests as a savepoint") {
     tx.commit();
   }
   CHECK(list_placements(s).size() == 5);
+}
+
+TEST_CASE("extraction on the real RobCoG OWL logs: contacts only, no poses") {
+  std::vector<std::string> files;
+  for (const char* f :
+       {"robcog/u_0_EventData.owl", "robcog/u_1_EventData.owl", "robcog/u_2_EventData.owl"}) {
+    auto p = test::shared_file(f);
+    if (!p) return;
+    files.push_back(p->string());
+  }
+  auto s = db::Store::open(":memory:");
+  ingest::ingest_paths(s, files, {});
+  refresh_placements(s);
+  // Expected (episode, grasp, object, type, start, end, storage, destination), read from
+  // the OWL files with Python's ElementTree: the touching partner whose interval holds
+  // the grasp's start, resp. meets [end, end + 1 s], latest start first. Four grasps
+  // begin 0.01-0.1 s after the object's last contact ended, so their storage is unknown.
+  struct Want {
+    const char *ep, *grasp, *obj, *type;
+    double start, end;
+    const char *from, *to;
+  };
+  const std::vector<Want> want = {
+      {"u_0", "GraspingSomething_aK7Z", "Spoon_417eUt", "Spoon", 19.470436, 55.527302,
+       "Sink_10pWA5", "Island_4e7Es"},
+      {"u_0", "GraspingSomething_n58J", "Bowl_10xN6", "Bowl", 40.054924, 53.80619, nullptr,
+       "Island_4e7Es"},
+      {"u_0", "GraspingSomething_eFbW", "Bowl_2eQnf", "Bowl", 57.398563, 72.816124, nullptr,
+       "Sink_10pWA5"},
+      {"u_0", "GraspingSomething_1nqV", "MondaminBottle_32sydn", "Bottle", 62.336189, 72.763374,
+       "Island_4e7Es", "Sink_10pWA5"},
+      {"u_1", "GraspingSomething_itfB", "Bowl_2YtSt", "Bowl", 7.099284, 20.299393, nullptr,
+       "Sink_10GIoL"},
+      {"u_1", "GraspingSomething_Zzyy", "Cup_3blJ", "Cup", 9.992813, 22.116514, "Island_4zzNk",
+       "Sink_10GIoL"},
+      {"u_1", "GraspingSomething_4oc1", "Bowl_1Zffr", "Bowl", 24.432219, 31.880051, "Sink_10GIoL",
+       "Island_4zzNk"},
+      {"u_2", "GraspingSomething_3O7S", "Bowl_19vXb", "Bowl", 10.316236, 17.447952, "Sink_10sjAy",
+       "Island_4LNW0"},
+      {"u_2", "GraspingSomething_ydvC", "Bowl_2iH1D", "Bowl", 23.959948, 31.795893, nullptr,
+       "Sink_10sjAy"},
+  };
+  auto rows = list_placements(s);
+  REQUIRE(rows.size() == want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    const auto& w = want[i];
+    const auto& p = rows[i];  // ordered by episode, then grasp start
+    INFO(w.grasp);
+    CHECK(p.episode == w.ep);
+    CHECK(p.grasp_event == w.grasp);
+    CHECK(p.object == w.obj);
+    CHECK(p.type == w.type);
+    CHECK(p.from_time == Approx(w.start));
+    CHECK(p.to_time == Approx(w.end));  // no PlacingSomething: rest = G.end
+    CHECK(p.from_location == (w.from ? std::optional<std::string>(w.from) : std::nullopt));
+    CHECK(p.to_location == std::optional<std::string>(w.to));
+    CHECK(p.arm == "");  // the 2016 logs name no performer
+    CHECK_FALSE(p.from);
+    CHECK_FALSE(p.to);
+    CHECK_FALSE(p.complete);
+  }
 }
