@@ -1,0 +1,50 @@
+// `placekb locate TYPE [--storage] [--kitchen..--table..] [--json]`: the symbolic
+// location of TYPE (SPEC §4): where it is put (destination) or kept (storage).
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "cli/command.h"
+#include "cli/costmap_options.h"
+#include "db/store.h"
+#include "learner/costmap.h"
+
+namespace {
+
+using namespace placekb;
+
+struct Options {
+  std::string type;
+  cli::KeyOptions key;
+  bool json = false;
+};
+
+const cli::Registrar reg{
+    "locate", "The symbolic location (surface) of TYPE: destination, or --storage",
+    [](CLI::App& sub) {
+      auto o = std::make_shared<Options>();
+      sub.add_option("TYPE", o->type, "Object type: a VR type or an alias (spoon)")->required();
+      o->key.add(sub);
+      sub.add_flag("--json", o->json, "JSON output");
+      return [o](const cli::Context& ctx) {
+        db::OpenOptions oo;
+        oo.read_only = true;
+        auto store = db::Store::open(ctx.db_path, oo);
+        learner::CostmapEngine engine(store);
+        const auto key = engine.resolve_key(o->key.filter());
+        const auto role = o->key.role();
+        // The resolved type comes from a component-free query of the same rules.
+        const auto type = engine.query({o->type, key, role, {}, learner::Weights::Learned}).type;
+        const auto loc = engine.symbolic_location(type, key, role);
+        if (o->json)
+          fmt::print(R"({{"type":{},"role":"{}","key":{},"location":{}}})"
+                     "\n",
+                     cli::json_str(type), learner::role_name(role), cli::json_key(key),
+                     cli::json_str(loc));
+        else
+          fmt::print("{}\n", loc);
+        return 0;
+      };
+    }};
+
+}  // namespace

@@ -1,0 +1,66 @@
+// `placekb sample TYPE [--placed TYPE:X,Y]... [-n N] [--seed S] [--storage]
+//  [--kitchen..--table..] [--weights learned|uniform] [--json]`: N seeded poses from the
+// costmap of TYPE, one "x y yaw" line each. An empty costmap prints nothing and says so
+// on stderr (exit 0: the query succeeded, nothing is left).
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "cli/command.h"
+#include "cli/costmap_options.h"
+#include "db/store.h"
+#include "learner/costmap.h"
+#include "learner/sampling.h"
+
+namespace {
+
+using namespace placekb;
+
+struct Options {
+  std::string type;
+  std::vector<std::string> placed;
+  cli::KeyOptions key;
+  size_t n = 10;
+  uint64_t seed = 0;
+  std::string weights = "learned";
+  bool json = false;
+};
+
+const cli::Registrar reg{
+    "sample", "Seeded placement poses (x y yaw) for TYPE given placed objects", [](CLI::App& sub) {
+      auto o = std::make_shared<Options>();
+      sub.add_option("TYPE", o->type, "Object type: a VR type or an alias (spoon)")->required();
+      sub.add_option("--placed", o->placed, "An object already placed, TYPE:X,Y (repeatable)");
+      sub.add_option("-n", o->n, "How many poses");
+      sub.add_option("--seed", o->seed, "Random seed (same seed, same poses)");
+      sub.add_option("--weights", o->weights, "learned (renormalised) or uniform")
+          ->check(CLI::IsMember({"learned", "uniform"}));
+      sub.add_flag("--json", o->json, "JSON output");
+      o->key.add(sub);
+      return [o](const cli::Context& ctx) {
+        auto placed = cli::parse_placed(o->placed);
+        db::OpenOptions oo;
+        oo.read_only = true;
+        auto store = db::Store::open(ctx.db_path, oo);
+        learner::CostmapEngine engine(store);
+        auto cm = engine.query({o->type, engine.resolve_key(o->key.filter()), o->key.role(),
+                                std::move(placed), learner::parse_weights(o->weights)});
+        std::vector<learner::Pose> poses;
+        if (cm.components.empty())
+          fmt::print(stderr, "empty costmap for {}: no component is left\n", cm.type);
+        else
+          poses = learner::sample_poses(cm.components, o->n, o->seed);
+        if (o->json) {
+          std::string out = "[";
+          for (size_t i = 0; i < poses.size(); ++i)
+            out += fmt::format(R"({}{{"x":{},"y":{},"yaw":{}}})", i ? "," : "", poses[i].x,
+                               poses[i].y, poses[i].yaw);
+          fmt::print("{}]\n", out);
+        } else {
+          for (const auto& p : poses) fmt::print("{:.5f} {:.5f} {:.5f}\n", p.x, p.y, p.yaw);
+        }
+        return 0;
+      };
+    }};
+
+}  // namespace

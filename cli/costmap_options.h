@@ -1,0 +1,131 @@
+// Options shared by `placekb costmap`, `locate` and `sample`: the key parts, the role,
+// placed objects given as TYPE:X,Y, and JSON output of a costmap.
+#pragma once
+
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <charconv>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "db/error.h"
+#include "learner/costmap.h"
+#include "learner/grid.h"
+
+namespace placekb::cli {
+
+struct KeyOptions {
+  std::optional<std::string> kitchen, human, context, table;
+  bool storage = false;
+
+  void add(CLI::App& sub) {
+    sub.add_option("--kitchen", kitchen, "Kitchen (default: the only one with models)");
+    sub.add_option("--human", human, "Human (default: the only one with models)");
+    sub.add_option("--context", context, "Context (default: the only one with models)");
+    sub.add_option("--table", table, "Table (default: the only one with models)");
+    sub.add_flag("--storage", storage, "Ask about the storage role instead of the destination");
+  }
+  learner::KeyFilter filter() const { return {kitchen, human, context, table}; }
+  learner::Role role() const {
+    return storage ? learner::Role::Storage : learner::Role::Destination;
+  }
+};
+
+inline double parse_coordinate(const std::string& s, const std::string& whole) {
+  double v = 0;
+  const char* b = s.data();
+  const char* e = b + s.size();
+  auto [p, ec] = std::from_chars(b, e, v);
+  if (ec != std::errc() || p != e || s.empty())
+    throw Error(Error::Kind::Usage,
+                fmt::format("--placed {}: expected TYPE:X,Y with numbers X and Y", whole));
+  return v;
+}
+
+// "BowlLarge:-0.75,1.06" -> {BowlLarge, -0.75, 1.06}; Error(Usage) when malformed.
+inline learner::PlacedObject parse_placed(const std::string& s) {
+  const auto colon = s.rfind(':');
+  if (colon == std::string::npos || colon == 0)
+    throw Error(Error::Kind::Usage, fmt::format("--placed {}: expected TYPE:X,Y", s));
+  const std::string xy = s.substr(colon + 1);
+  const auto comma = xy.find(',');
+  if (comma == std::string::npos)
+    throw Error(Error::Kind::Usage, fmt::format("--placed {}: expected TYPE:X,Y", s));
+  return {s.substr(0, colon), parse_coordinate(xy.substr(0, comma), s),
+          parse_coordinate(xy.substr(comma + 1), s)};
+}
+
+inline std::vector<learner::PlacedObject> parse_placed(const std::vector<std::string>& v) {
+  std::vector<learner::PlacedObject> out;
+  for (const auto& s : v) out.push_back(parse_placed(s));
+  return out;
+}
+
+inline std::string json_str(std::string_view s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20) {
+      out += fmt::format("\\u{:04x}", c);
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
+}
+
+inline std::string json_key(const learner::Key& k) {
+  return fmt::format(R"({{"kitchen":{},"human":{},"context":{},"table":{}}})", json_str(k.kitchen),
+                     json_str(k.human), json_str(k.context), json_str(k.table));
+}
+
+inline std::string json_component(const learner::Component& c) {
+  return fmt::format(
+      R"({{"index":{},"weight":{},"mean":[{},{}],"cov":[{},{},{}],"yaw":{{"mu":{},"kappa":{},"var":{}}},"n":{}}})",
+      c.index, c.weight, c.mean.x(), c.mean.y(), c.cov(0, 0), c.cov(0, 1), c.cov(1, 1), c.yaw_mu,
+      c.yaw_kappa, c.yaw_var, c.n);
+}
+
+// The whole costmap; grid is omitted (null) when not given.
+inline std::string json_costmap(const learner::Costmap& cm, const learner::Grid* grid) {
+  std::string out =
+      fmt::format(R"({{"type":{},"key":{},"role":"{}","surface":{},"rule":"{}","anchor":{},)",
+                  json_str(cm.type), json_key(cm.key), learner::role_name(cm.role),
+                  cm.surface ? json_str(*cm.surface) : "null", learner::rule_name(cm.rule),
+                  cm.anchor.empty() ? "null" : json_str(cm.anchor));
+  out += "\"placed\":[";
+  for (size_t i = 0; i < cm.placed.size(); ++i) {
+    const auto& p = cm.placed[i];
+    out += fmt::format(R"({}{{"type":{},"x":{},"y":{},"covers":{}}})", i ? "," : "",
+                       json_str(p.type), p.x, p.y, p.covers);
+  }
+  out += "],\"ignored\":[";
+  for (size_t i = 0; i < cm.ignored.size(); ++i) out += (i ? "," : "") + json_str(cm.ignored[i]);
+  out += "],\"components\":[";
+  for (size_t i = 0; i < cm.components.size(); ++i)
+    out += (i ? "," : "") + json_component(cm.components[i]);
+  out += "],\"grid\":";
+  if (!grid) {
+    out += "null";
+  } else {
+    out += fmt::format(
+        R"({{"origin":[{},{}],"resolution":{},"cols":{},"rows":{},"row0":"lowest y","values":[)",
+        grid->origin_x, grid->origin_y, grid->resolution, grid->cols, grid->rows);
+    for (int r = 0; r < grid->rows; ++r) {
+      out += r ? ",[" : "[";
+      for (int c = 0; c < grid->cols; ++c) {
+        if (c) out += ',';
+        out += fmt::format("{:.6g}", grid->at(r, c));
+      }
+      out += ']';
+    }
+    out += "]}";
+  }
+  return out + "}";
+}
+
+}  // namespace placekb::cli
