@@ -10,6 +10,8 @@
 #include <ostream>
 #include <sstream>
 
+#include "reasoner/geometry.h"
+
 namespace placekb::reasoner {
 
 namespace {
@@ -143,8 +145,24 @@ size_t import_csv(const db::Store& store, const std::string& path) {
   auto ins = store.prepare(R"sql(
     INSERT INTO placements(episode_id, source, source_row, kitchen, human, context, type,
       from_location, from_x, from_y, from_yaw, to_location, to_x, to_y, to_yaw, arm,
-      table_name, complete)
-    VALUES (NULL, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17))sql");
+      table_name, complete, from_sx, from_sy, from_syaw, to_sx, to_sy, to_syaw)
+    VALUES (NULL, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17,
+      ?18, ?19, ?20, ?21, ?22, ?23))sql");
+  auto surface =
+      store.prepare("SELECT x, y, qx, qy, qz, qw FROM surfaces WHERE kitchen = ?1 AND name = ?2");
+  // The pose in the frame of the named surface, where the kitchen's surface is known.
+  auto relative = [&](std::string_view kitchen, const std::optional<std::string>& loc,
+                      const std::optional<double>& x, const std::optional<double>& y,
+                      const std::optional<double>& yaw) -> std::optional<Pose2D> {
+    if (!loc || !x || !y || !yaw) return std::nullopt;
+    surface.reset();
+    surface.bind_all(kitchen, *loc);
+    if (!surface.step()) return std::nullopt;
+    Pose2D sp{
+        surface.real(0), surface.real(1),
+        yaw_from_quaternion(surface.real(2), surface.real(3), surface.real(4), surface.real(5))};
+    return to_surface_frame({*x, *y, *yaw}, sp);
+  };
 
   size_t n = 0;
   for (size_t r = 1; r < records.size(); ++r) {
@@ -186,6 +204,13 @@ size_t import_csv(const db::Store& store, const std::string& path) {
     ins.bind_all(source, static_cast<int64_t>(rec.line), required(0), required(1), required(2),
                  required(3), from_loc, nums[0], nums[1], nums[2], to_loc, nums[3], nums[4],
                  nums[5], text_or_null(12), required(13), complete ? 1 : 0);
+    auto bind_rel = [&](int first, const std::optional<Pose2D>& p) {
+      ins.bind(first, p ? std::optional(p->x) : std::nullopt)
+          .bind(first + 1, p ? std::optional(p->y) : std::nullopt)
+          .bind(first + 2, p ? std::optional(p->yaw) : std::nullopt);
+    };
+    bind_rel(18, relative(f[0], from_loc, nums[0], nums[1], nums[2]));
+    bind_rel(21, relative(f[0], to_loc, nums[3], nums[4], nums[5]));
     ins.run();
     ++n;
   }

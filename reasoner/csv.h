@@ -23,7 +23,9 @@ inline constexpr std::string_view kCsvHeader =
 // base name, source_row = its line number), replacing the rows an earlier import of a
 // file with that base name left. All or nothing: a bad row throws Error(InvalidInput)
 // "FILE:LINE: column NAME: expected a number" (or similar) and nothing is imported.
-// complete = both locations and all six numbers present. Returns the rows imported.
+// complete = both locations and all six numbers present. Where the `surfaces` table
+// holds (kitchen_name, location) at import time, the pose is also stored in that
+// surface's frame (as extraction does). Returns the rows imported.
 size_t import_csv(const db::Store& store, const std::string& path);
 
 // Writes the header and the rows list_placements(filter) returns: numbers rounded to 5

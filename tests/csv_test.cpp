@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 #include "db/store.h"
@@ -253,4 +254,24 @@ TEST_CASE("export: CSV rows first, then extracted ones, incomplete as NIL") {
   std::ostringstream only;
   export_csv(s, only, {.episode = "ep"});
   CHECK(split_lines(only.str()).size() == 2);
+}
+
+TEST_CASE("CSV import: surface-frame coordinates where the kitchen's surface is known") {
+  auto s = db::Store::open(":memory:");
+  // IslandArea at (-1, 1) with yaw pi/2 (q = (0, 0, sin pi/4, cos pi/4)).
+  auto ins = s.prepare(
+      "INSERT INTO surfaces(kitchen, name, x, y, z, qx, qy, qz, qw, sx, sy, sz) "
+      "VALUES ('K', 'IslandArea', -1, 1, 0.85, 0, 0, ?1, ?2, 0.8, 2.4, 0.05)");
+  ins.bind_all(std::sin(std::numbers::pi / 4), std::cos(std::numbers::pi / 4)).run();
+  test::TempDir dir("csv");
+  auto path = dir.file("s.csv");
+  write(path, kHeader + "\nK,H,C,Cup,Drawer,1,2,3,IslandArea,-0.5,0.8,1.0,RIGHT,t\n");
+  REQUIRE(import_csv(s, path) == 1);
+  auto p = list_placements(s).at(0);
+  CHECK_FALSE(p.from_surface);  // Drawer is not in the surfaces table
+  // d = (0.5, -0.2); rotated by -pi/2: (dy, -dx) = (-0.2, -0.5); yaw 1.0 - pi/2.
+  REQUIRE(p.to_surface);
+  CHECK(p.to_surface->x == Approx(-0.2));
+  CHECK(p.to_surface->y == Approx(-0.5));
+  CHECK(p.to_surface->yaw == Approx(1.0 - std::numbers::pi / 2));
 }
