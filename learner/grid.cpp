@@ -81,14 +81,28 @@ Grid make_grid(const Costmap& cm, double resolution) {
     throw Error(Error::Kind::InvalidArgument,
                 fmt::format("resolution {} gives {:.0f} x {:.0f} cells, more than {}", resolution,
                             cols, rows, kMaxGridCells));
-  g.origin_x = b.xmin;
-  g.origin_y = b.ymin;
-  g.cols = cells_along(b.xmin, b.xmax, resolution);
-  g.rows = cells_along(b.ymin, b.ymax, resolution);
-  g.values.assign(static_cast<size_t>(g.cols) * g.rows, 0.0);
+  return make_grid_at(cm.components, b.xmin, b.ymin, resolution,
+                      cells_along(b.xmin, b.xmax, resolution),
+                      cells_along(b.ymin, b.ymax, resolution));
+}
 
-  const auto prep = prepare(cm.components);
-  std::vector<double> dx(g.cols), ex(g.cols);
+Grid make_grid_at(const std::vector<Component>& components, double origin_x, double origin_y,
+                  double resolution, int cols, int rows) {
+  if (!(resolution > 0) || !std::isfinite(resolution) || cols < 0 || rows < 0 ||
+      static_cast<double>(cols) * rows > static_cast<double>(kMaxGridCells))
+    throw Error(Error::Kind::InvalidArgument,
+                fmt::format("bad grid geometry: {} x {} cells of {} m", cols, rows, resolution));
+  Grid g;
+  g.origin_x = origin_x;
+  g.origin_y = origin_y;
+  g.resolution = resolution;
+  g.cols = cols;
+  g.rows = rows;
+  g.values.assign(static_cast<size_t>(g.cols) * g.rows, 0.0);
+  if (g.values.empty()) return g;
+
+  const auto prep = prepare(components);
+  std::vector<double> ex(g.cols);
   for (int r = 0; r < g.rows; ++r) {
     double* row = g.values.data() + static_cast<size_t>(r) * g.cols;
     const double y = g.origin_y + (r + 0.5) * resolution;
@@ -105,9 +119,8 @@ Grid make_grid(const Costmap& cm, double resolution) {
   g.peak = *std::max_element(g.values.begin(), g.values.end());
   if (g.peak > 0) {
     const double inv = 1.0 / g.peak;
-    for (auto& v : g.values) v *= inv;
     // The maximum cell is exactly 1, not 1 +- an ulp.
-    for (auto& v : g.values) v = std::min(v, 1.0);
+    for (auto& v : g.values) v = std::min(v * inv, 1.0);
   }
   return g;
 }

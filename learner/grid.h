@@ -44,6 +44,13 @@ Box grid_box(const Costmap& cm);
 // than kMaxGridCells cells.
 Grid make_grid(const Costmap& cm, double resolution = kDefaultResolution);
 
+// The grid of the components on a given geometry (cells of side resolution from the
+// corner (origin_x, origin_y)), scaled so that its maximum is 1: what make_grid computes
+// once it has chosen the box. For callers that hold a grid's geometry but not its values
+// (the Prolog costmap_value/4 recovers the scale this way).
+Grid make_grid_at(const std::vector<Component>& components, double origin_x, double origin_y,
+                  double resolution, int cols, int rows);
+
 // The grid's value at (x, y): the scaled mixture density, with the same scaling as `grid`
 // (density / grid.peak), for planners that validate a pose. Between cell centres the
 // density can exceed the best cell's by a hair, so the value is capped at 1.
