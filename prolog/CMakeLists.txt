@@ -1,5 +1,8 @@
 # The foreign library that placekb.pl loads with use_foreign_library(foreign(placekb4pl)).
-# It is written next to placekb.pl's expected foreign path in the build tree: build/lib/placekb4pl.so
+# It is written to the build tree's foreign path: build/lib/placekb4pl.so, so that
+#   swipl -p library=prolog -p foreign=build/lib
+# loads library(placekb) from a build tree. Every prolog/*.cpp is part of it
+# (placekb4pl.cpp, and learn4pl.cpp / costmap4pl.cpp when present; see pl_support.h).
 file(GLOB PLACEKB_PL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(PLACEKB_PL_SOURCES)
   add_library(placekb4pl MODULE ${PLACEKB_PL_SOURCES})
@@ -8,5 +11,16 @@ if(PLACEKB_PL_SOURCES)
   target_link_libraries(placekb4pl PRIVATE placekb_learner placekb_reasoner placekb_ingest placekb_db)
   if(TARGET placekb_generator)
     target_link_libraries(placekb4pl PRIVATE placekb_generator)
+  endif()
+
+  # Built by pack_install (pack.pl, pack_version 2): `cmake --install` puts the module
+  # where the pack system looks for it, <pack>/lib/<arch>/.
+  if(DEFINED ENV{SWIPL_MODULE_DIR})
+    set(PLACEKB_PACK_MODULE_DIR "$ENV{SWIPL_MODULE_DIR}")
+  elseif(DEFINED ENV{PACKSODIR})
+    set(PLACEKB_PACK_MODULE_DIR "$ENV{PACKSODIR}")
+  endif()
+  if(PLACEKB_PACK_MODULE_DIR)
+    install(TARGETS placekb4pl LIBRARY DESTINATION ${CMAKE_SOURCE_DIR}/${PLACEKB_PACK_MODULE_DIR})
   endif()
 endif()

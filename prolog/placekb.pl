@@ -42,11 +42,12 @@ Loading from a build tree:
        u_occurs(E, Ev, S, T), event_type(Ev, knowrob:'GraspingSomething'),
        acted_on(Ev, knowrob:'Bowl').
 
-As a pack: `pack.pl` at the repository root declares the pack; after building,
-copy (or link) `BUILD/lib/placekb4pl.so` to `lib/<arch>/placekb4pl.so` inside the
-pack directory (`swipl --dump-runtime-variables` prints PLARCH) and run
-`?- pack_install('/path/to/placekb').` or attach the directory with
-`?- attach_packs('/path/to/parent', []).`
+As a pack: `pack.pl` at the repository root declares the pack.
+`?- pack_install('/path/to/placekb').` builds it with CMake and installs
+placekb4pl.so into the pack's `lib/<arch>/` (prolog/CMakeLists.txt). Without
+installing, copy `BUILD/lib/placekb4pl.so` to `lib/<arch>/` in the checkout
+(`swipl --dump-runtime-variables` prints PLARCH) and attach it with
+`?- attach_packs('/path/to/parent-of-checkout', []).`
 
 Conventions:
 
