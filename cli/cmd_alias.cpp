@@ -38,6 +38,7 @@ const placekb::cli::Registrar reg{
       rm->add_option("ALIAS", o->alias)->required();
       rm->add_option("TYPE", o->type);
       auto* ls = sub.add_subcommand("list", "List aliases");
+      for (auto* c : {add, rm, ls}) c->fallthrough();  // `alias add A T --db F`
       ls->add_flag("--json", o->json, "Write JSON");
       return [o, add, rm, ls](const placekb::cli::Context& ctx) {
         auto store = placekb::db::Store::open(ctx.db_path);
