@@ -15,6 +15,8 @@
 
 #include "db/error.h"
 #include "examples/generator/generator.h"
+#include "ingest/ingest.h"
+#include "reasoner/placements.h"
 #include "tests/test_support.h"
 
 namespace gen = placekb::generator;
@@ -574,4 +576,53 @@ TEST_CASE("generated files follow SPEC 1.1 and 1.3", "[generator]") {
     }
   }
   CHECK(total_samples == gt.samples);
+}
+
+TEST_CASE("ingested generated episodes yield the generator's placements", "[generator][ingest]") {
+  placekb::test::TempDir dir("gen_ingest");
+  gen::GenOptions o = defaults();
+  o.out_dir = (dir.path() / "episodes").string();
+  auto gt = gen::generate(o);
+  auto store = placekb::db::Store::open(dir.file("kb.db"));
+  placekb::ingest::Options io;
+  auto report = placekb::ingest::ingest_paths(store, {o.out_dir}, io);
+  CHECK(report.skipped.empty());
+  REQUIRE(report.episodes.size() == gt.episodes.size());
+  placekb::reasoner::refresh_placements(store);
+  auto rows = placekb::reasoner::list_placements(store);
+
+  std::map<std::pair<std::string, std::string>, const placekb::reasoner::Placement*> by_object;
+  for (const auto& r : rows) by_object[{r.episode, r.object}] = &r;
+  size_t n = 0;
+  for (const auto& ep : gt.episodes) {
+    for (const auto& p : ep.placements) {
+      INFO(ep.name << " " << p.object);
+      auto it = by_object.find({ep.name, p.object});
+      REQUIRE(it != by_object.end());
+      const auto& r = *it->second;
+      ++n;
+      CHECK(r.complete);
+      CHECK(r.type == p.type);
+      CHECK(r.kitchen == "KITCHEN");
+      CHECK(r.human == "THOMAS");
+      CHECK(r.context == "TABLE-SETTING");
+      CHECK(r.table == "rectangular_table");
+      CHECK(r.from_location.value_or("") == p.storage);  // the drawer the generator used
+      CHECK(r.to_location.value_or("") == "IslandArea");
+      CHECK(r.arm == p.arm);  // the hand the generator used
+      REQUIRE(r.from);
+      REQUIRE(r.to);
+      CHECK(r.from->x == Approx(p.from_x).margin(1e-4));
+      CHECK(r.from->y == Approx(p.from_y).margin(1e-4));
+      CHECK(r.to->x == Approx(p.to_x).margin(1e-4));
+      CHECK(r.to->y == Approx(p.to_y).margin(1e-4));
+      CHECK(std::abs(wrap(r.to->yaw - p.to_yaw)) < 1e-3);
+      CHECK(std::abs(wrap(r.from->yaw - p.from_yaw)) < 1e-3);
+      // The table's pose is in the event log: destinations also in its frame.
+      REQUIRE(r.to_surface);
+      CHECK(r.to_surface->x == Approx(p.to_x - (kX0 + kX1) / 2).margin(1e-3));
+      CHECK(r.to_surface->y == Approx(p.to_y - (kY0 + kY1) / 2).margin(1e-3));
+    }
+  }
+  CHECK(rows.size() == n);
 }
