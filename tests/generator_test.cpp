@@ -16,6 +16,8 @@
 #include "db/error.h"
 #include "examples/generator/generator.h"
 #include "ingest/ingest.h"
+#include "learner/learn.h"
+#include "learner/model.h"
 #include "reasoner/placements.h"
 #include "tests/test_support.h"
 
@@ -625,4 +627,44 @@ TEST_CASE("ingested generated episodes yield the generator's placements", "[gene
     }
   }
   CHECK(rows.size() == n);
+
+  // The ground truth is recovered: learned BowlLarge destinations sit at the seats, and
+  // the spoon related to each bowl component lies to the right of it.
+  placekb::learner::learn(store);
+  const placekb::learner::Key key{"KITCHEN", "THOMAS", "TABLE-SETTING", "rectangular_table"};
+  auto bowl =
+      placekb::learner::load_model(store, key, "BowlLarge", placekb::learner::Role::Destination);
+  REQUIRE(bowl);
+  CHECK(bowl->components.size() == 4);
+  auto near_seat = [](const Eigen::Vector2d& m) {
+    double best = 1e9;
+    for (const auto& s : gen::seats()) best = std::min(best, std::hypot(m.x() - s.x, m.y() - s.y));
+    return best;
+  };
+  for (const auto& c : bowl->components) CHECK(near_seat(c.mean) < 0.05);
+  for (const auto& s : gen::seats()) {
+    INFO(s.name);
+    double best = 1e9;
+    for (const auto& c : bowl->components)
+      best = std::min(best, std::hypot(c.mean.x() - s.x, c.mean.y() - s.y));
+    CHECK(best < 0.05);
+  }
+  auto spoon =
+      placekb::learner::load_model(store, key, "SpoonSoup", placekb::learner::Role::Destination);
+  REQUIRE(spoon);
+  auto rel = placekb::learner::load_relations(store, key, "BowlLarge", "SpoonSoup");
+  REQUIRE(rel.size() == bowl->components.size());
+  for (const auto& r : rel) {
+    const auto& b = bowl->components.at(static_cast<size_t>(r.comp_a)).mean;
+    const auto& sp = spoon->components.at(static_cast<size_t>(r.comp_b)).mean;
+    const gen::Seat* seat = nullptr;
+    for (const auto& s : gen::seats())
+      if (std::hypot(b.x() - s.x, b.y() - s.y) < 0.05) seat = &s;
+    REQUIRE(seat);
+    INFO(seat->name);
+    double right =
+        (sp.x() - b.x()) * std::sin(seat->facing) - (sp.y() - b.y()) * std::cos(seat->facing);
+    CHECK(right > 0.05);
+    CHECK(right < 0.15);
+  }
 }
