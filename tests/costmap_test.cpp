@@ -1,6 +1,6 @@
 // learner/costmap: the SPEC §5 query on hand-built models (every expected set is worked
 // out by hand from the construction below), and the thesis chapter-5 scenarios on the
-// real CSV once `learn` exists (expected sets recomputed here from the learned means).
+// real CSV (expected sets recomputed here from the learned means).
 #include "learner/costmap.h"
 
 #include <Eigen/LU>
@@ -11,11 +11,8 @@
 
 #include "tests/test_support.h"
 
-#if __has_include("learner/learn.h")
 #include "learner/learn.h"
 #include "reasoner/csv.h"
-#define PLACEKB_HAVE_LEARN 1
-#endif
 
 using namespace placekb;
 using namespace placekb::learner;
@@ -359,7 +356,6 @@ TEST_CASE("surfaces: set_surface and the axis-aligned extent of its footprint") 
   CHECK_THROWS_AS(set_surface(s, "K", "T", 0, 0, 0, 0, 0, 1, 0), Error);
 }
 
-#ifdef PLACEKB_HAVE_LEARN
 // ---- the thesis chapter-5 scenarios on the real CSV ----------------------------------
 
 namespace {
@@ -514,4 +510,3 @@ TEST_CASE("thesis chapter 5 scenarios on the real CSV") {
     CHECK(indices(cm) == std::vector<int>{t->bowl_to_spoon[cover(B, {-0.75, 1.06})]});
   }
 }
-#endif
