@@ -11,6 +11,7 @@
 #include <set>
 
 #include "reasoner/aliases.h"
+#include "reasoner/geometry.h"
 
 namespace placekb::learner {
 
@@ -75,6 +76,26 @@ std::optional<Box> surface_row(const db::Store& store, const std::string& kitche
   const double c = std::abs(std::cos(yaw)), s = std::abs(std::sin(yaw));
   const double ex = c * hx + s * hy, ey = s * hx + c * hy;
   return Box{x - ex, y - ey, x + ex, y + ey};
+}
+
+std::optional<reasoner::Pose2D> surface_pose_row(const db::Store& store, const std::string& kitchen,
+                                                 const std::string& name) {
+  auto st =
+      store.prepare("SELECT x, y, qx, qy, qz, qw FROM surfaces WHERE kitchen = ? AND name = ?");
+  st.bind_all(kitchen, name);
+  if (!st.step()) return std::nullopt;
+  return reasoner::Pose2D{
+      st.real(0), st.real(1),
+      reasoner::yaw_from_quaternion(st.real(2), st.real(3), st.real(4), st.real(5))};
+}
+
+std::optional<reasoner::Pose2D> surface_pose(const db::Store& store, const std::string& kitchen,
+                                             const std::string& name) {
+  if (auto p = surface_pose_row(store, kitchen, name)) return p;
+  auto us = name.rfind('_');
+  if (us != std::string::npos && us > 0)
+    return surface_pose_row(store, kitchen, name.substr(0, us));
+  return std::nullopt;
 }
 
 }  // namespace
@@ -171,6 +192,7 @@ struct CostmapEngine::Cache {
   std::map<std::tuple<Key, std::string, std::string>, std::vector<Relation>> relations;
   std::map<std::string, std::vector<std::string>> resolved;
   std::map<std::pair<std::string, std::string>, std::optional<Box>> surfaces;
+  std::map<std::pair<std::string, std::string>, std::optional<reasoner::Pose2D>> poses;
 };
 
 CostmapEngine::CostmapEngine(const db::Store& store)
@@ -271,6 +293,24 @@ Costmap CostmapEngine::query(const CostmapQuery& q) {
     out.surface_box = it->second;
   }
 
+  // Models learned in a surface's frame (learn --frame surface) are placed where that
+  // surface stands now: placed positions go into its frame to find what they cover, and
+  // the returned components come back to the map frame.
+  auto frame_pose = [&](const Model& m) -> std::optional<reasoner::Pose2D> {
+    if (m.frame != "surface") return std::nullopt;
+    const std::string name = m.surface.value_or(m.symbolic_location.value_or(""));
+    auto sk = std::make_pair(m.key.kitchen, name);
+    auto it = cache_->poses.find(sk);
+    if (it == cache_->poses.end())
+      it = cache_->poses.emplace(sk, surface_pose(store_, m.key.kitchen, name)).first;
+    if (!it->second)
+      throw Error(Error::Kind::NotFound,
+                  fmt::format("the {} model of {} is in the frame of surface '{}', whose pose is "
+                              "unknown (placekb surface set {} {} ...)",
+                              role_name(m.role), m.type, name, m.key.kitchen, name));
+    return it->second;
+  };
+
   // Resolve every placed name to a VR type with a model, and what it covers.
   std::set<std::string> ignored;
   for (const auto& p : q.placed) {
@@ -297,7 +337,9 @@ Costmap CostmapEngine::query(const CostmapQuery& q) {
       continue;
     }
     const Model* m = model(q.key, chosen, q.role);
-    out.placed.push_back({chosen, p.x, p.y, covered_component(*m, p.x, p.y)});
+    reasoner::Pose2D at{p.x, p.y, 0};
+    if (auto f = frame_pose(*m)) at = reasoner::to_surface_frame(at, *f);
+    out.placed.push_back({chosen, p.x, p.y, covered_component(*m, at.x, at.y)});
   }
   std::sort(out.placed.begin(), out.placed.end(), [](const auto& a, const auto& b) {
     return std::tie(a.type, a.x, a.y, a.covers) < std::tie(b.type, b.x, b.y, b.covers);
@@ -358,6 +400,17 @@ Costmap CostmapEngine::query(const CostmapQuery& q) {
     out.rule = CostmapRule::Empty;
     out.anchor.clear();
     return out;
+  }
+  if (auto f = frame_pose(om)) {
+    const double cs = std::cos(f->yaw), sn = std::sin(f->yaw);
+    Eigen::Matrix2d R;
+    R << cs, -sn, sn, cs;
+    for (auto& c : out.components) {
+      auto p = reasoner::from_surface_frame({c.mean.x(), c.mean.y(), c.yaw_mu}, *f);
+      c.mean = {p.x, p.y};
+      c.yaw_mu = p.yaw;
+      c.cov = R * c.cov * R.transpose();
+    }
   }
   double total = 0;
   for (const auto& c : out.components) total += c.weight;

@@ -30,6 +30,12 @@
 // - A placed object whose name resolves to no type with a model (a tray nobody
 //   learned) is ignored: it covers nothing and is no anchor. It is listed in
 //   Costmap::ignored so that callers can warn.
+//
+// Frames: a model learned in a surface's frame (`learn --frame surface`) is answered in
+// the map frame where that surface stands now (its `surfaces` row): placed positions are
+// taken into the surface's frame to find what they cover, and the returned components
+// (mean, covariance, yaw) are rotated and translated back. Error(NotFound) when that
+// surface's pose is unknown.
 #pragma once
 
 #include <Eigen/Core>

@@ -356,6 +356,40 @@ TEST_CASE("surfaces: set_surface and the axis-aligned extent of its footprint") 
   CHECK_THROWS_AS(set_surface(s, "K", "T", 0, 0, 0, 0, 0, 1, 0), Error);
 }
 
+TEST_CASE("a model in a surface's frame is answered in the map frame where the surface stands") {
+  auto s = db::Store::open(":memory:");
+  // Surface T at (1, 2), turned by 90 degrees: its x axis is the map's y axis, so the
+  // surface point (u, v) is the map point (1 - v, 2 + u).
+  Model m;
+  m.key = kKey;
+  m.type = "Cup";
+  m.frame = "surface";
+  m.surface = "T";
+  m.symbolic_location = "T";
+  m.criterion = "fixed";
+  m.n = 20;
+  Component a = comp(0, 0.5, 0.1, 0.0), b = comp(1, 0.5, -0.1, 0.0);
+  a.cov << 0.01, 0, 0, 0.0001;
+  b.cov = a.cov;
+  a.yaw_mu = 0;
+  b.yaw_mu = 3.0;
+  m.components = {a, b};
+  save_model(s, m);
+  CHECK_THROWS_AS(ask(s, "Cup", {}), Error);  // T's pose is unknown
+  set_surface(s, "KITCHEN", "T", 1, 2, 0.8, std::numbers::pi / 2, 1, 1, 0.05);
+  // A cup at the map point (1, 2.1) is at (0.1, 0) on T: it covers component 0.
+  auto cm = ask(s, "Cup", {{"Cup", 1, 2.1}});
+  REQUIRE(indices(cm) == std::vector<int>{1});
+  const auto& c = cm.components[0];
+  CHECK(c.mean.x() == Approx(1.0));
+  CHECK(c.mean.y() == Approx(1.9));
+  CHECK(c.cov(0, 0) == Approx(0.0001));
+  CHECK(c.cov(1, 1) == Approx(0.01));
+  CHECK(c.cov(0, 1) == Approx(0).margin(1e-12));
+  CHECK(c.yaw_mu == Approx(3.0 + std::numbers::pi / 2 - 2 * std::numbers::pi));
+  CHECK(cm.placed[0].x == 1.0);  // placed objects stay in the map frame
+}
+
 // ---- the thesis chapter-5 scenarios on the real CSV ----------------------------------
 
 namespace {
