@@ -683,17 +683,39 @@ uint64_t Episode::write_poses(std::FILE* f) const {
                  std::llround(std::sin(p.yaw / 2) * 1e6), std::llround(std::cos(p.yaw / 2) * 1e6)};
   };
   std::vector<Quant> last(entities_.size());
+  // q / 10^dec in fixed notation, as fmt's {:.<dec>f} would print it, but without going
+  // through floating point (this is the generator's hot loop).
+  auto fixed = [&b](int64_t q, int dec) {
+    char tmp[32];
+    int n = 0;
+    const bool neg = q < 0;
+    uint64_t u = neg ? static_cast<uint64_t>(-q) : static_cast<uint64_t>(q);
+    for (int i = 0; i < dec; ++i, u /= 10) tmp[n++] = static_cast<char>('0' + u % 10);
+    tmp[n++] = '.';
+    do {
+      tmp[n++] = static_cast<char>('0' + u % 10);
+      u /= 10;
+    } while (u);
+    if (neg) tmp[n++] = '-';
+    while (n) b.push_back(tmp[--n]);
+  };
   auto sample = [&](size_t ent, const Quant& q, bool first) {
     ++samples;
     last[ent] = q;
     if (!emit) return;
     if (!first) b.push_back(',');
     b.append(entities_[ent].raw_prefix);
-    fmt::format_to(
-        out, R"("x":{:.4f},"y":{:.4f},"z":{:.4f}}},"rot":{{"x":0,"y":0,"z":{:.6f},"w":{:.6f}}}}})",
-        static_cast<double>(q[0]) * 1e-4, static_cast<double>(q[1]) * 1e-4,
-        static_cast<double>(q[2]) * 1e-4, static_cast<double>(q[3]) * 1e-6,
-        static_cast<double>(q[4]) * 1e-6);
+    b.append(std::string_view(R"("x":)"));
+    fixed(q[0], 4);
+    b.append(std::string_view(R"(,"y":)"));
+    fixed(q[1], 4);
+    b.append(std::string_view(R"(,"z":)"));
+    fixed(q[2], 4);
+    b.append(std::string_view(R"(},"rot":{"x":0,"y":0,"z":)"));
+    fixed(q[3], 6);
+    b.append(std::string_view(R"(,"w":)"));
+    fixed(q[4], 6);
+    b.append(std::string_view("}}"));
   };
   // Frame 0: everything, so every entity has an initial pose.
   if (emit) fmt::format_to(out, R"({{"timestamp":{:.6f},"entities":[)", truth_.start);
