@@ -41,8 +41,7 @@ Eigen::MatrixX2d seed_centers(const Points& X, int k, std::mt19937_64& rng) {
   Eigen::MatrixX2d centers(k, 2);
   Eigen::Index first = static_cast<Eigen::Index>(rng() % static_cast<uint64_t>(n));
   centers.row(0) = X.row(first);
-  std::vector<double> closest(static_cast<size_t>(n)), cumsum(static_cast<size_t>(n)),
-      trial(static_cast<size_t>(n));
+  std::vector<double> closest(static_cast<size_t>(n)), cumsum(static_cast<size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) closest[i] = sq_dist(X, i, centers(0, 0), centers(0, 1));
   const int trials = 2 + static_cast<int>(std::log(static_cast<double>(k)));
   for (int c = 1; c < k; ++c) {
