@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <raptor2/raptor2.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <exception>
@@ -218,9 +219,24 @@ Episode parse_event_owl(const std::string& path, std::string_view bytes, const s
     raptor_free_memory(base_str);
     if (!base) throw Error(Error::Kind::Internal, "raptor_new_uri failed");
     int rc = raptor_parser_parse_start(parser.get(), base.get());
-    if (rc == 0) {
+    // Fed line by line: libxml2 does not always give a line with its error, but the line
+    // being fed when the first error appears is where it was found.
+    int fed_line = 0;
+    auto note_line = [&] {
+      if (c.error && c.error->first <= 0) c.error->first = std::max(fed_line, 1);
+    };
+    for (size_t pos = 0; rc == 0 && pos < bytes.size() && !c.error;) {
+      size_t nl = bytes.find('\n', pos);
+      size_t end = nl == std::string_view::npos ? bytes.size() : nl + 1;
+      ++fed_line;
       rc = raptor_parser_parse_chunk(
-          parser.get(), reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 1);
+          parser.get(), reinterpret_cast<const unsigned char*>(bytes.data() + pos), end - pos, 0);
+      note_line();
+      pos = end;
+    }
+    if (rc == 0 && !c.error) {
+      rc = raptor_parser_parse_chunk(parser.get(), nullptr, 0, 1);
+      note_line();
     }
     c.parser = nullptr;
     if (c.failure) std::rethrow_exception(c.failure);
