@@ -32,6 +32,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <mutex>
@@ -87,14 +88,47 @@ StoreHandle* g_current = nullptr;
 atom_t g_current_atom = 0;
 std::atomic<uint64_t> g_next_id{1};
 
+// One thread's connection. Read snapshots are *pinned*: starting an SQLite read
+// transaction costs several system calls (WAL-index and file locks; 10-15 us on the
+// virtual machines we measured), more than actor_pose's whole budget. So a connection
+// keeps one statement stepped (which holds its read transaction open) and renews it
+// when it is older than kPinRenewal at the start of a predicate call. Consequences: a
+// thread sees other connections' commits up to kPinRenewal late (WAL snapshot
+// isolation, as ever, just a little longer), and a thread that stops querying keeps
+// its snapshot, which holds back WAL checkpoints, until its next query, placekb_close
+// or its exit. Writes (placekb_ingest) release the pin first.
+constexpr auto kPinRenewal = std::chrono::milliseconds(20);
+
 struct Connection {
   Connection(const std::string& path, bool read_only)
       : store(db::Store::open(path, db::OpenOptions{.read_only = read_only, .create = !read_only})),
         session(store),
-        poses(store) {}
+        poses(store) {
+    // Memory-mapped reads avoid a pread per page on the pose chunks' overflow pages.
+    store.exec("PRAGMA mmap_size = 268435456");
+    pin = store.prepare("SELECT 1 FROM sqlite_schema");
+  }
+  ~Connection() { pin = db::Statement(); }
+
+  void refresh() {
+    auto now = std::chrono::steady_clock::now();
+    if (pinned && now - pinned_at < kPinRenewal) return;
+    unpin();
+    pinned = pin.step();
+    pinned_at = now;
+  }
+  void unpin() {
+    poses.release();
+    sqlite3_reset(pin.get());
+    pinned = false;
+  }
+
   db::Store store;
   reasoner::Session session;
   reasoner::PoseQuery poses;
+  db::Statement pin;
+  bool pinned = false;
+  std::chrono::steady_clock::time_point pinned_at{};
 };
 
 struct ThreadConnection {
@@ -126,6 +160,7 @@ const std::shared_ptr<Connection>& connection() {
     tl_conn.conn = std::make_shared<Connection>(info->path, info->read_only);
     tl_conn.id = info->id;
   }
+  tl_conn.conn->refresh();
   return tl_conn.conn;
 }
 
@@ -153,6 +188,31 @@ void clear_current_locked() {
 // A cursor together with the connection it reads from (destroyed after the cursor) and
 // which of the predicate's arguments were bound on entry (pushed into SQL, so not
 // unified again: a bound knowrob:'Bowl' matched class Bowl in SQL).
+//
+// Columns whose values repeat from row to row (episode, type) go through an AtomCache,
+// which saves the atom-table lookup of PL_unify_chars when the text is the previous
+// row's.
+struct AtomCache {
+  AtomCache() = default;
+  AtomCache(const AtomCache&) = delete;
+  AtomCache& operator=(const AtomCache&) = delete;
+  ~AtomCache() {
+    if (atom) PL_unregister_atom(atom);
+  }
+  bool unify(term_t t, std::string_view s) {
+    if (!atom || s != text) {
+      atom_t a = PL_new_atom_mbchars(REP_UTF8, s.size(), s.data());
+      if (!a) throw Raised{};
+      if (atom) PL_unregister_atom(atom);
+      atom = a;  // PL_new_atom_* returns a registered reference
+      text.assign(s);
+    }
+    return check(PL_unify_atom(t, atom));
+  }
+  std::string text;
+  atom_t atom = 0;
+};
+
 template <class C>
 struct Held {
   template <class F>
@@ -162,6 +222,7 @@ struct Held {
   std::shared_ptr<Connection> conn;
   C cursor;
   std::array<bool, 6> bound{};
+  std::array<AtomCache, 2> cache;  // [0] episode, [1] type or class
 };
 
 bool bound(term_t t) {
@@ -178,6 +239,10 @@ std::unique_ptr<Held<C>> hold(const F& filter, term_t a0, int arity) {
 // Unifies t with text unless it was bound on entry.
 bool out_atom(const std::array<bool, 6>& b, term_t a0, int i, std::string_view s) {
   return b[i] || unify_atom(a0 + i, s);
+}
+bool out_atom(const std::array<bool, 6>& b, term_t a0, int i, std::string_view s,
+              AtomCache& cache) {
+  return b[i] || cache.unify(a0 + i, s);
 }
 
 // ---- store management -------------------------------------------------------------
@@ -332,6 +397,7 @@ foreign_t pl_ingest(term_t a0, int, control_t) {
       }
       throw_permission_error("modify", "placekb_store", culprit);
     }
+    conn->unpin();
     ingest::Report report = ingest::ingest_paths(conn->store, paths, opts);
     reasoner::refresh_placements(conn->store);
 
@@ -418,8 +484,9 @@ foreign_t pl_u_occurs(term_t a0, int arity, control_t ctx) {
       },
       [&](H& h) {
         const auto& c = h.cursor;
-        return out_atom(h.bound, a0, 0, c.episode()) && out_atom(h.bound, a0, 1, c.name()) &&
-               (ti < 0 || out_atom(h.bound, a0, ti, c.type())) &&
+        return out_atom(h.bound, a0, 0, c.episode(), h.cache[0]) &&
+               out_atom(h.bound, a0, 1, c.name()) &&
+               (ti < 0 || out_atom(h.bound, a0, ti, c.type(), h.cache[1])) &&
                unify_opt_float(a0 + si, c.start()) && unify_opt_float(a0 + si + 1, c.end());
       });
 }
@@ -438,7 +505,7 @@ foreign_t pl_event_type(term_t a0, int arity, control_t ctx) {
       },
       [&](H& h) {
         return out_atom(h.bound, a0, 0, h.cursor.instance()) &&
-               out_atom(h.bound, a0, 1, h.cursor.type());
+               out_atom(h.bound, a0, 1, h.cursor.type(), h.cache[1]);
       });
 }
 
@@ -455,7 +522,7 @@ foreign_t pl_obj_type(term_t a0, int arity, control_t ctx) {
       },
       [&](H& h) {
         return out_atom(h.bound, a0, 0, h.cursor.instance()) &&
-               out_atom(h.bound, a0, 1, h.cursor.type());
+               out_atom(h.bound, a0, 1, h.cursor.type(), h.cache[1]);
       });
 }
 
@@ -478,7 +545,8 @@ foreign_t pl_participant(term_t a0, int arity, control_t ctx) {
       },
       [&](H& h) {
         return out_atom(h.bound, a0, 0, h.cursor.event()) &&
-               out_atom(h.bound, a0, 1, ByClass ? h.cursor.entity_class() : h.cursor.entity());
+               (ByClass ? out_atom(h.bound, a0, 1, h.cursor.entity_class(), h.cache[1])
+                        : out_atom(h.bound, a0, 1, h.cursor.entity()));
       });
 }
 

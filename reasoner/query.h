@@ -26,6 +26,8 @@
 #include <variant>
 #include <vector>
 
+#include <sqlite3.h>
+
 #include "db/poses.h"
 #include "db/store.h"
 
@@ -224,10 +226,20 @@ class TypeCursor : public Cursor {
 class PoseQuery {
  public:
   explicit PoseQuery(const db::Store& store);
+  ~PoseQuery();
+  PoseQuery(const PoseQuery&) = delete;
+  PoseQuery& operator=(const PoseQuery&) = delete;
   std::optional<int64_t> episode_id(std::string_view episode);
   std::optional<int64_t> entity_pk(int64_t episode_id, std::string_view actor);
-  // The latest sample at or before t.
-  std::optional<db::PoseSample> at(int64_t entity_pk, double t) { return reader_.at(entity_pk, t); }
+  // The latest sample at or before t. Same answer as db::PoseReader::at, faster for
+  // repeated calls: the entity's chunk directory (t_first, pk of every chunk) is cached
+  // in memory while the database's data version is unchanged, so a call is one binary
+  // search in memory plus about eight small reads through an incremental blob handle,
+  // instead of an index probe and a copy of the whole 8 KB chunk.
+  std::optional<db::PoseSample> at(int64_t entity_pk, double t);
+  // Closes the cached blob handle, which (like any open statement) keeps the
+  // connection's read transaction open. Call before writing or to let go of a snapshot.
+  void release() noexcept;
   // One sample per t_i = start + i*dt (i = 0, 1, ... while t_i <= end, with a relative
   // tolerance of 1e-9 dt), each the latest sample at or before t_i, with t set to t_i.
   // Times before the actor's first sample are left out. REQUIRES: dt > 0.
@@ -248,7 +260,18 @@ class PoseQuery {
 
  private:
   int64_t resolve(std::string_view episode, std::string_view actor);
+  unsigned data_version() const;
+  struct ChunkDir {
+    std::vector<double> t_first;
+    std::vector<int64_t> pk;
+  };
+  const ChunkDir& directory(int64_t entity_pk);
+  const db::Store* store_;
   db::PoseReader reader_;
+  db::Statement dir_;
+  std::unordered_map<int64_t, ChunkDir> dirs_;
+  unsigned dirs_version_ = 0;
+  sqlite3_blob* blob_ = nullptr;
   db::Statement episode_;
   db::Statement entity_;
   // Cache of the last resolved (episode, actor), valid while the database file's data
