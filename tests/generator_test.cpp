@@ -6,7 +6,11 @@
 // (read at run time), geometry recomputed here from the seat's facing angle.
 #include <simdjson.h>
 
+#include <sys/wait.h>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <numbers>
@@ -667,4 +671,41 @@ TEST_CASE("ingested generated episodes yield the generator's placements", "[gene
     CHECK(right > 0.05);
     CHECK(right < 0.15);
   }
+}
+
+TEST_CASE("placekb generate: summary on stdout, usage errors exit 2", "[generator][cli]") {
+  std::string exe = std::string(PLACEKB_BUILD_DIR) + "/placekb";
+  if (!fs::exists(exe)) {
+    WARN("SKIPPED: " << exe << " is not built");
+    return;
+  }
+  placekb::test::TempDir dir("gen_cli");
+  auto run = [&](const std::string& args) {
+    std::string cmd = fmt::format("'{}' generate {} >'{}' 2>'{}'", exe, args, dir.file("out.txt"),
+                                  dir.file("err.txt"));
+    int rc = std::system(cmd.c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  REQUIRE(run(fmt::format("--out '{}' --episodes 3 --seed 5", dir.file("eps"))) == 0);
+  std::string out = slurp(dir.file("out.txt"));
+  // Three episodes: largest remainders of 3 * 5:11:9:11 / 36 go to rob-muesli,
+  // full_breakfast_setup and right_side_table_muesli.
+  CHECK(out.rfind("generated 3 episodes: 6 files, ", 0) == 0);
+  CHECK(std::count(out.begin(), out.end(), '\n') == 1);
+  for (const char* f : {"EventData_rob-muesli_1.json", "RawData_full_breakfast_setup_1.json",
+                        "EventData_right_side_table_muesli_1.json"})
+    CHECK(fs::exists(dir.path() / "eps" / f));
+  // The same episode as the API writes for these options.
+  placekb::test::TempDir api("gen_cli_api");
+  gen::GenOptions o;
+  o.out_dir = api.path().string();
+  o.episodes = 3;
+  o.seed = 5;
+  auto gt = gen::generate(o);
+  CHECK(read_dir(api.path()) == read_dir(dir.path() / "eps"));
+  CHECK(out.find(fmt::format(" {} pose samples", gt.samples)) != std::string::npos);
+
+  CHECK(run("--episodes 3") == 2);  // --out is required
+  CHECK(run(fmt::format("--out '{}' --episodes 0", dir.file("zero"))) == 2);
+  CHECK(!fs::exists(dir.file("zero")));
 }

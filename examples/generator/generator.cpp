@@ -601,7 +601,7 @@ class File {
     f_ = std::fopen(path_.c_str(), "wb");
     if (!f_)
       throw Error(Error::Kind::Internal,
-                  fmt::format("generate: cannot write {}: {}", path_, std::strerror(errno)));
+                  fmt::format("cannot write {}: {}", path_, std::strerror(errno)));
   }
   ~File() {
     if (f_) std::fclose(f_);
@@ -613,7 +613,7 @@ class File {
     bool bad = std::ferror(f_) != 0;
     bad = std::fclose(f_) != 0 || bad;
     f_ = nullptr;
-    if (bad) throw Error(Error::Kind::Internal, fmt::format("generate: error writing {}", path_));
+    if (bad) throw Error(Error::Kind::Internal, fmt::format("error writing {}", path_));
   }
 
  private:
@@ -767,12 +767,12 @@ GroundTruth run(const GenOptions& opts, bool write) {
   if (opts.episodes < 1) throw Error(Error::Kind::Usage, "--episodes must be at least 1");
   std::filesystem::path dir(opts.out_dir);
   if (write) {
-    if (opts.out_dir.empty()) throw Error(Error::Kind::Usage, "generate: --out is required");
+    if (opts.out_dir.empty()) throw Error(Error::Kind::Usage, "--out is required");
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (ec)
       throw Error(Error::Kind::Internal,
-                  fmt::format("generate: cannot create {}: {}", opts.out_dir, ec.message()));
+                  fmt::format("cannot create {}: {}", opts.out_dir, ec.message()));
   }
   GroundTruth gt;
   gt.options = opts;
