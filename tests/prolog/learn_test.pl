@@ -1,0 +1,86 @@
+% placekb_learn/1, placement_component/7 and placement_relation/5 on the real thesis CSV
+% (imported with the placekb CLI). Expectations are recomputed in Prolog from the
+% component terms: weights sum to 1, relations follow the nearest-mean rule.
+:- use_module(library(plunit)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(process)).
+:- use_module(library(readutil)).
+:- use_module(library(placekb)).
+:- use_module(placekb_test_util).
+
+:- shared_file_or_skip('thesis_placements.csv', _).
+
+cli(Args) :-
+    (   getenv('PLACEKB_BUILD_DIR', Build) -> true ; Build = build ),
+    directory_file_path(Build, placekb, Exe),
+    process_create(Exe, Args, [stdout(null), stderr(null), process(Pid)]),
+    process_wait(Pid, exit(0)).
+
+setup :-
+    shared_file_or_skip('thesis_placements.csv', Csv),
+    temp_store(Db),
+    cli(['--db', Db, 'import-csv', Csv]),
+    nb_setval(learn_test_db, Db),
+    placekb_open(Db).
+
+cleanup :-
+    placekb_close,
+    nb_getval(learn_test_db, Db),
+    remove_store(Db).
+
+:- begin_tests(learn, [setup(setup), cleanup(cleanup)]).
+
+test(learn_then_reuse, [R1-R2 == learn_report(20, 0, 0)-learn_report(0, 20, 0)]) :-
+    placekb_learn([report(R1)]),
+    placekb_learn([report(R2)]).
+
+test(four_bowl_seats, [N == 4]) :-
+    aggregate_all(count,
+                  placement_component(key(_, _, _, _, 'BowlLarge'), destination, _, _, _, _, _),
+                  N).
+
+test(weights_sum_to_one, [forall(member(T, ['BowlLarge', 'SpoonSoup', 'Cup']))]) :-
+    findall(W, placement_component(key(_, _, _, _, T), destination, _, W, _, _, _), Ws),
+    sum_list(Ws, S),
+    abs(S - 1.0) < 1.0e-9.
+
+test(component_terms) :-
+    placement_component(key(K, H, C, Tb, 'SpoonSoup'), destination, 0, W, mean(X, Y),
+                        cov(XX, XY, YY), yaw(Mu, Kappa)),
+    atom(K), atom(H), atom(C), atom(Tb),
+    maplist(float, [W, X, Y, XX, XY, YY, Mu, Kappa]),
+    XX > 0, YY > 0, XX*YY - XY*XY > 0,
+    Kappa > 0.
+
+test(alias_type, [N == 4]) :-   % BOWL -> BowlLarge through the builtin aliases
+    aggregate_all(count, placement_component(key(_, _, _, _, 'BOWL'), destination, _, _, _, _, _), N).
+
+test(storage_one_component, [all(T-I == ['BowlLarge'-0])]) :-
+    T = 'BowlLarge',
+    placement_component(key(_, _, _, _, T), storage, I, _, _, _, _).
+
+test(relations_nearest_mean, [forall(between(0, 3, I))]) :-
+    Key = key(_, _, _, _, 'BowlLarge'),
+    placement_relation(Key, 'BowlLarge', I, 'SpoonSoup', J),
+    placement_component(key(_, _, _, _, 'BowlLarge'), destination, I, _, mean(AX, AY), _, _),
+    findall(D-JJ, ( placement_component(key(_, _, _, _, 'SpoonSoup'), destination, JJ, _,
+                                        mean(BX, BY), _, _),
+                    D is sqrt((AX-BX)**2 + (AY-BY)**2) ),
+            Ds),
+    keysort(Ds, [_-Nearest|_]),
+    J == Nearest.
+
+test(relation_key4, [nondet]) :-
+    placement_relation(key(_, _, _, _), 'SpoonSoup', 0, 'BowlLarge', _).
+
+test(bad_role, [error(domain_error(_, _))]) :-
+    placement_component(_, shelf, _, _, _, _, _).
+
+test(bad_option, [error(domain_error(_, _))]) :-
+    placekb_learn([criterion(aic)]).
+
+test(bic_refits_destinations, [R == learn_report(10, 10, 0)]) :-
+    placekb_learn([criterion(bic), report(R)]).
+
+:- end_tests(learn).
