@@ -48,13 +48,15 @@ learner::CostmapEngine& engine() {
 
 // ---- errors ----------------------------------------------------------------------
 
-// error(Formal, context(Pred, Message)) with Formal = existence_error(Kind, Culprit).
-[[noreturn]] void existence(const char* kind, term_t culprit, const char* pred,
+// error(existence_error(Kind, Culprit), context(placekb:Name/Arity, Message)).
+[[noreturn]] void existence(const char* kind, term_t culprit, const char* name, int arity,
                             std::string_view message) {
   term_t ex = PL_new_term_ref();
-  if (ex && PL_unify_term(ex, PL_FUNCTOR_CHARS, "error", 2, PL_FUNCTOR_CHARS, "existence_error", 2,
-                          PL_CHARS, kind, PL_TERM, culprit, PL_FUNCTOR_CHARS, "context", 2,
-                          PL_CHARS, pred, PL_NCHARS, message.size(), message.data()))
+  if (ex &&
+      PL_unify_term(ex, PL_FUNCTOR_CHARS, "error", 2, PL_FUNCTOR_CHARS, "existence_error", 2,
+                    PL_CHARS, kind, PL_TERM, culprit, PL_FUNCTOR_CHARS, "context", 2,
+                    PL_FUNCTOR_CHARS, ":", 2, PL_CHARS, "placekb", PL_FUNCTOR_CHARS, "/", 2,
+                    PL_CHARS, name, PL_INT, arity, PL_UTF8_STRING, std::string(message).c_str()))
     PL_raise_exception(ex);
   throw Raised{};
 }
@@ -265,12 +267,12 @@ bool unify_pose(term_t t, const learner::Pose& p) {
 // Runs an engine call; NotFound (unknown type, no model) becomes
 // existence_error(placekb_type, Type) with the engine's message as context.
 template <class F>
-auto with_type_errors(term_t type_term, const char* pred, F&& f) {
+auto with_type_errors(term_t type_term, const char* name, int arity, F&& f) {
   try {
     return f();
   } catch (const Error& e) {
     if (e.kind() != Error::Kind::NotFound || std::strstr(e.what(), "learned models")) throw;
-    existence("placekb_type", type_term, pred, e.what());
+    existence("placekb_type", type_term, name, arity, e.what());
   }
 }
 
@@ -282,7 +284,7 @@ foreign_t pl_placement_costmap(term_t a0, int, control_t) {
     const std::string type = get_type(a0);
     const Options o = get_options(a0 + 1, true);
     auto& e = engine();
-    learner::Costmap cm = with_type_errors(a0, "placement_costmap/3", [&] {
+    learner::Costmap cm = with_type_errors(a0, "placement_costmap", 3, [&] {
       return e.query({type, e.resolve_key(o.key), o.role, o.placed, o.weights});
     });
     term_t comps = PL_new_term_ref(), grid = PL_new_term_ref(), out = PL_new_term_ref();
@@ -304,7 +306,7 @@ foreign_t pl_symbolic_location(term_t a0, int, control_t) {
     const std::string type = get_type(a0);
     const Options o = get_options(a0 + 1, false);
     auto& e = engine();
-    const std::string loc = with_type_errors(a0, "symbolic_location/3", [&] {
+    const std::string loc = with_type_errors(a0, "symbolic_location", 3, [&] {
       return e.symbolic_location(type, e.resolve_key(o.key), o.role);
     });
     return unify_atom(a0 + 2, loc);
