@@ -2,6 +2,9 @@
 // the demo and benchmarks. See examples/generator/generator.h and docs/generator.md.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <memory>
+
 #include "cli/command.h"
 #include "db/error.h"
 #include "examples/generator/generator.h"
@@ -18,7 +21,12 @@ const placekb::cli::Registrar reg{
       sub.add_option("--seed", opts->seed, "Random seed; the same seed gives the same files");
       sub.add_flag("--seats-random", opts->seats_random,
                    "Destinations uniformly random on the table (no structure to learn)");
-      return [opts](const placekb::cli::Context&) {
+      return [opts](const placekb::cli::Context& ctx) {
+        if (ctx.stderr_is_tty && opts->episodes >= 100)
+          opts->progress = [](int done, int total) {
+            if (done % std::max(1, total / 100) == 0 || done == total)
+              fmt::print(stderr, "\r{}/{} episodes{}", done, total, done == total ? "\n" : "");
+          };
         auto gt = placekb::generator::generate(*opts);
         fmt::print("generated {} episodes: {} files, {} pose samples in {} (seed {}{})\n",
                    gt.episodes.size(), gt.files, gt.samples, opts->out_dir, opts->seed,

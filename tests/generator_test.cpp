@@ -709,3 +709,12 @@ TEST_CASE("placekb generate: summary on stdout, usage errors exit 2", "[generato
   CHECK(run(fmt::format("--out '{}' --episodes 0", dir.file("zero"))) == 2);
   CHECK(!fs::exists(dir.file("zero")));
 }
+
+TEST_CASE("the progress hook sees every episode", "[generator]") {
+  gen::GenOptions o;
+  o.episodes = 5;
+  std::vector<std::pair<int, int>> calls;
+  o.progress = [&](int done, int total) { calls.emplace_back(done, total); };
+  gen::ground_truth(o);
+  CHECK(calls == std::vector<std::pair<int, int>>{{1, 5}, {2, 5}, {3, 5}, {4, 5}, {5, 5}});
+}

@@ -794,6 +794,7 @@ GroundTruth run(const GenOptions& opts, bool write) {
       }
       gt.samples += ep.truth().samples;
       gt.episodes.push_back(std::move(ep.truth()));
+      if (opts.progress) opts.progress(static_cast<int>(gt.episodes.size()), opts.episodes);
     }
   }
   return gt;

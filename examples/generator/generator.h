@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,8 @@ struct GenOptions {
   int episodes = 36;    // >= 1; the four families in the thesis's proportions 5:11:9:11
   uint64_t seed = 1;
   bool seats_random = false;  // destinations uniform on the table: no structure to learn
+  // Called after each episode with (episodes done, total); may be empty.
+  std::function<void(int, int)> progress;
 };
 
 // The key every generated episode carries. One human for all families so that
