@@ -537,6 +537,7 @@ foreign_t pl_participant(term_t a0, int arity, control_t ctx) {
         f.role = R;
         f.event = get_opt_text(a0);
         if (ByClass) {
+          f.classes_only = true;
           f.entity_class = get_opt_type(a0 + 1);
         } else {
           f.entity = get_opt_text(a0 + 1);

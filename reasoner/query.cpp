@@ -182,16 +182,29 @@ W participant_where(const ParticipantFilter& f) {
 }
 }  // namespace
 
-ParticipantCursor::ParticipantCursor(Session& s, const ParticipantFilter& f)
-    : ParticipantCursor(s, participant_where<Where>(f)) {}
+namespace {
+// With the event named, the same name in several episodes would repeat answers that
+// a caller holding only names cannot tell apart: such queries are DISTINCT over the
+// name columns (the episode column is then empty).
+std::string participant_sql(const std::string& where, bool distinct, bool classes_only) {
+  std::string sql =
+      "SELECT ep.name AS e, ev.name AS v, en.name AS n, en.class AS c FROM event_participants p"
+      " JOIN events ev ON ev.pk = p.event_pk JOIN entities en ON en.pk = p.entity_pk"
+      " JOIN episodes ep ON ep.id = ev.episode_id WHERE 1" +
+      where;
+  if (distinct) {
+    sql = std::string("SELECT DISTINCT '', v, ") + (classes_only ? "''" : "n") + ", c FROM (" +
+          sql + ")";
+  }
+  return sql;
+}
+}  // namespace
 
-ParticipantCursor::ParticipantCursor(Session& s, Where w)
+ParticipantCursor::ParticipantCursor(Session& s, const ParticipantFilter& f)
     : Cursor(s,
-             "SELECT ep.name, ev.name, en.name, en.class FROM event_participants p"
-             " JOIN events ev ON ev.pk = p.event_pk JOIN entities en ON en.pk = p.entity_pk"
-             " JOIN episodes ep ON ep.id = ev.episode_id WHERE 1" +
-                 w.sql,
-             w.values) {}
+             participant_sql(participant_where<Where>(f).sql, f.event.has_value() && !f.episode,
+                             f.classes_only),
+             participant_where<Where>(f).values) {}
 
 // ---- contacts -----------------------------------------------------------------------
 
@@ -269,22 +282,31 @@ W type_where(const TypeFilter& f, const char* table, const char* type_col) {
 
 TypeCursor::TypeCursor(Session& s, const TypeFilter& f)
     : TypeCursor(s, type_where<Where>(f, "en", "class"), type_where<Where>(f, "ev", "type"),
-                 f.entities, f.events) {}
+                 f.entities, f.events, f.instance.has_value() && !f.episode) {}
 
 namespace {
-std::string type_sql(const std::string& ent_where, const std::string& ev_where, bool ent, bool ev) {
+std::string type_sql(const std::string& ent_where, const std::string& ev_where, bool ent, bool ev,
+                     bool distinct) {
   std::string a =
-      "SELECT en.name, en.class, ep.name FROM entities en"
+      "SELECT en.name AS i, en.class AS t, ep.name AS e FROM entities en"
       " JOIN episodes ep ON ep.id = en.episode_id WHERE 1" +
       ent_where;
   std::string b =
-      "SELECT ev.name, ev.type, ep.name FROM events ev"
+      "SELECT ev.name AS i, ev.type AS t, ep.name AS e FROM events ev"
       " JOIN episodes ep ON ep.id = ev.episode_id WHERE 1" +
       ev_where;
-  if (ent && ev) return a + " UNION ALL " + b;
-  if (ent) return a;
-  if (ev) return b;
-  return "SELECT NULL, NULL, NULL WHERE 0";
+  std::string sql;
+  if (ent && ev) {
+    sql = a + " UNION ALL " + b;
+  } else if (ent) {
+    sql = a;
+  } else if (ev) {
+    sql = b;
+  } else {
+    return "SELECT NULL, NULL, NULL WHERE 0";
+  }
+  if (distinct) sql = "SELECT DISTINCT i, t, '' FROM (" + sql + ")";  // see participant_sql
+  return sql;
 }
 
 std::vector<Cursor::Value> concat(std::vector<Cursor::Value> a, const std::vector<Cursor::Value>& b,
@@ -295,8 +317,8 @@ std::vector<Cursor::Value> concat(std::vector<Cursor::Value> a, const std::vecto
 }
 }  // namespace
 
-TypeCursor::TypeCursor(Session& s, Where ent, Where ev, bool with_ent, bool with_ev)
-    : Cursor(s, type_sql(ent.sql, ev.sql, with_ent, with_ev),
+TypeCursor::TypeCursor(Session& s, Where ent, Where ev, bool with_ent, bool with_ev, bool distinct)
+    : Cursor(s, type_sql(ent.sql, ev.sql, with_ent, with_ev, distinct),
              concat(ent.values, ev.values, with_ent, with_ev)) {}
 
 // ---- poses --------------------------------------------------------------------------

@@ -147,10 +147,15 @@ struct ParticipantFilter {
   Role role = Role::ObjectActedOn;
   std::optional<std::string> episode{}, event{}, event_type{};
   std::optional<std::string> entity{};
-  std::optional<std::string> entity_class{};  // any form local_type_name() accepts
+  std::optional<std::string> entity_class{};
+  // Only event and entity_class matter to the caller (acted_on/2): with the event
+  // named, answers are distinct over those two, and entity() is empty.
+  bool classes_only = false;  // any form local_type_name() accepts
 };
 
-// object_acted_on/2, acted_on/2 (entity_class), performed_by/2.
+// object_acted_on/2, acted_on/2 (entity_class), performed_by/2. With the event named
+// but no episode, answers are distinct (episode() is then empty): a name shared by two
+// episodes gives each answer once.
 class ParticipantCursor : public Cursor {
  public:
   explicit ParticipantCursor(Session& s, const ParticipantFilter& f);
@@ -158,9 +163,6 @@ class ParticipantCursor : public Cursor {
   std::string_view event() const { return st().text_view(1); }
   std::string_view entity() const { return st().text_view(2); }
   std::string_view entity_class() const { return st().text_view(3); }
-
- private:
-  ParticipantCursor(Session& s, Where w);
 };
 
 struct ContactFilter {
@@ -209,7 +211,8 @@ struct TypeFilter {
   bool entities = true, events = true;
 };
 
-// obj_type/2: entities with their class, then events with their type.
+// obj_type/2: entities with their class, then events with their type. With the
+// instance named but no episode, answers are distinct (episode() is then empty).
 class TypeCursor : public Cursor {
  public:
   explicit TypeCursor(Session& s, const TypeFilter& f = {});
@@ -218,7 +221,8 @@ class TypeCursor : public Cursor {
   std::string_view episode() const { return st().text_view(2); }
 
  private:
-  TypeCursor(Session& s, Where entities, Where events, bool with_entities, bool with_events);
+  TypeCursor(Session& s, Where entities, Where events, bool with_entities, bool with_events,
+             bool distinct);
 };
 
 // actor_pose / actor_traj. Keeps its statements (and the last actor resolved), so keep

@@ -2,6 +2,10 @@
 // this file inserts, not by running the code under test.
 #include "reasoner/query.h"
 
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
 #include <set>
 #include <tuple>
 
@@ -326,4 +330,89 @@ TEST_CASE("actor_pose: latest sample at or before t; actor_traj resamples", "[qu
   }
   // No pose for an actor without samples.
   CHECK_FALSE(q.actor_pose("u_0", "Table_1", 5.0).has_value());
+}
+
+TEST_CASE("the UnrealExperiment individual is not an event of its episode", "[query]") {
+  Fixture fx;
+  fx.event(fx.ep0, "UnrealExperiment_x", "UnrealExperiment", 0.0, 20.0);
+  Session s(fx.store);
+  EventCursor c(s, EventFilter{.episode = "u_0"});
+  size_t n = 0;
+  while (c.next()) {
+    CHECK(c.type() != "UnrealExperiment");
+    ++n;
+  }
+  CHECK(n == 5);
+  EventCursor with(s, EventFilter{.episode = "u_0", .include_experiment = true});
+  n = 0;
+  while (with.next()) ++n;
+  CHECK(n == 6);
+  TypeCursor t(s, {.instance = "UnrealExperiment_x"});  // still an individual with a type
+  REQUIRE(t.next());
+  CHECK(t.type() == "UnrealExperiment");
+}
+
+TEST_CASE("PoseQuery::at agrees with db::PoseReader::at and sees new chunks", "[query]") {
+  Fixture fx;
+  auto write = [&](int from, int to) {
+    db::Transaction tx(fx.store);
+    db::PoseChunkWriter w(fx.store);
+    for (int i = from; i < to; ++i) {
+      double t = 0.5 * i + 0.125 * (i % 3);  // uneven spacing
+      w.add(fx.bowl, {t, static_cast<double>(i), 0, 0, 0, 0, 0, 1});
+    }
+    w.flush();
+    tx.commit();
+  };
+  write(0, 1000);
+  PoseQuery q(fx.store);
+  db::PoseReader r(fx.store);
+  for (int k = -3; k < 1100; ++k) {
+    double t = 0.25 * k + 0.01;
+    auto a = q.at(fx.bowl, t);
+    auto b = r.at(fx.bowl, t);
+    REQUIRE(a.has_value() == b.has_value());
+    if (a) {
+      CHECK(a->t == b->t);
+      CHECK(a->x == b->x);
+    }
+  }
+  // A later commit adds chunks; the cached chunk directory must notice.
+  CHECK(q.at(fx.bowl, 1e6)->x == 999.0);
+  write(1000, 1300);
+  CHECK(q.at(fx.bowl, 1e6)->x == 1299.0);
+}
+
+// `placekb query` end to end, when the CLI and the foreign library are built.
+TEST_CASE("placekb query prints bindings or false", "[query][cli]") {
+  namespace fs = std::filesystem;
+  const fs::path build =
+      std::getenv("PLACEKB_BUILD_DIR") ? std::getenv("PLACEKB_BUILD_DIR") : PLACEKB_BUILD_DIR;
+  if (!fs::exists(build / "placekb") || !fs::exists(build / "lib" / "placekb4pl.so")) {
+    WARN("SKIPPED: placekb or lib/placekb4pl.so is not built");
+    return;
+  }
+  Fixture fx;
+  auto run = [&](const std::string& goal, int& status) {
+    std::string cmd = fmt::format("'{}' --db '{}' query \"{}\" 2>&1", (build / "placekb").string(),
+                                  fx.store.path(), goal);
+    std::string out;
+    FILE* p = popen(cmd.c_str(), "r");
+    REQUIRE(p);
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    status = pclose(p);
+    return out;
+  };
+  int status = 0;
+  CHECK(run("u_occurs(u_0, Ev, S, T), event_type(Ev, knowrob:'GraspingSomething'), "
+            "acted_on(Ev, knowrob:'Bowl')",
+            status) == "Ev = 'GraspingSomething_a'\nS = 1.0\nT = 3.0\n");
+  CHECK(WEXITSTATUS(status) == 0);
+  CHECK(run("ep_inst(E)", status) == "E = u_0\n\nE = u_1\n");
+  CHECK(run("ep_inst(nope)", status) == "false\n");
+  CHECK(WEXITSTATUS(status) == 1);
+  CHECK(run("ep_inst(u_1)", status) == "true\n");
+  CHECK(WEXITSTATUS(status) == 0);
 }
