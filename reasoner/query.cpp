@@ -118,7 +118,7 @@ EpisodeCursor::EpisodeCursor(Session& s, Where w)
              "                          WHERE e.episode_id = ep.id)),"
              " coalesce(ep.end_time, (SELECT max(e.end_time) FROM events e"
              "                        WHERE e.episode_id = ep.id)),"
-             " ep.id FROM episodes ep WHERE 1" +
+             " ep.id, ep.kitchen, ep.human, ep.context, ep.table_name FROM episodes ep WHERE 1" +
                  w.sql + " ORDER BY ep.id",
              w.values) {}
 

@@ -108,6 +108,11 @@ class EpisodeCursor : public Cursor {
   std::optional<double> start() const { return st().opt_real(1); }
   std::optional<double> end() const { return st().opt_real(2); }
   int64_t id() const { return st().int64(3); }
+  // The episode's key (SPEC §4): kitchen, human, context, table.
+  std::string_view kitchen() const { return st().text_view(4); }
+  std::string_view human() const { return st().text_view(5); }
+  std::string_view context() const { return st().text_view(6); }
+  std::string_view table() const { return st().text_view(7); }
 
  private:
   EpisodeCursor(Session& s, Where w);

@@ -124,6 +124,11 @@ TEST_CASE("episodes with their extent", "[query]") {
   EpisodeCursor one(s, std::string("u_1"));
   REQUIRE(one.next());
   CHECK(one.name() == "u_1");
+  // The schema's defaults, as the fixture sets no key.
+  CHECK(one.kitchen() == "KITCHEN");
+  CHECK(one.human() == "UNKNOWN");
+  CHECK(one.context() == "UNKNOWN");
+  CHECK(one.table() == "UNKNOWN");
   CHECK_FALSE(one.next());
   EpisodeCursor none(s, std::string("u_7"));
   CHECK_FALSE(none.next());
