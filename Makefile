@@ -4,7 +4,7 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPLACEKB_WERROR=ON
 
-.PHONY: all deps configure build test test-asan demo format clean
+.PHONY: all deps configure build test test-asan demo format clean fuzz fuzz-smoke
 
 all: build
 
@@ -27,6 +27,15 @@ test-asan: deps
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
 	  ctest --output-on-failure -j $(JOBS)
+
+# libFuzzer targets (clang, build-fuzz): `make fuzz FUZZ_SECONDS=600` runs each parser's
+# target for that long; fuzz-smoke is the 20 s per target CI runs (scripts/fuzz.sh).
+FUZZ_SECONDS ?= 300
+fuzz:
+	@bash scripts/fuzz.sh $(FUZZ_SECONDS)
+
+fuzz-smoke:
+	@bash scripts/fuzz.sh 20
 
 demo: build
 	@bash scripts/demo.sh $(BUILD)

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Runs each libFuzzer target for SECONDS: scripts/fuzz.sh [SECONDS=20] [TARGET...]
+#
+# Configures and builds build-fuzz with clang (-DPLACEKB_FUZZ=ON; ASan + UBSan +
+# coverage on the parser libraries, see fuzz/CMakeLists.txt), then runs every target
+# (event_json rawdata event_owl csv, or the ones named) with -jobs=1 on a scratch copy of
+# its seed corpus fuzz/corpus/<target>/ (the repository's corpus is not modified; set
+# FUZZ_KEEP_CORPUS=1 to merge new inputs back). Crashes are written to
+# build-fuzz/crashes/<target>/ and the script exits non-zero; keep such an input as a
+# regression case in tests/data/fuzz-regressions/<target>/.
+# Prints one line per target: executions, exec/s, coverage, new corpus size.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs="${1:-20}"
+shift || true
+targets=("$@")
+[[ ${#targets[@]} -gt 0 ]] || targets=(event_json rawdata event_owl csv)
+build="${FUZZ_BUILD:-build-fuzz}"
+
+cmake -S . -B "$build" -DPLACEKB_FUZZ=ON -DPLACEKB_WERROR=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ >/dev/null
+cmake --build "$build" -j "${JOBS:-2}" --target "${targets[@]/%/_fuzz}" >/dev/null
+
+status=0
+for t in "${targets[@]}"; do
+  work="$build/fuzz-work/$t"
+  crashes="$build/crashes/$t"
+  rm -rf "$work"
+  mkdir -p "$work" "$crashes"
+  cp -r "fuzz/corpus/$t/." "$work/"
+  # Regression inputs run first: a fixed crash must stay fixed.
+  if compgen -G "tests/data/fuzz-regressions/$t/*" >/dev/null; then
+    "$build/fuzz/${t}_fuzz" -runs=0 tests/data/fuzz-regressions/"$t"/* >"$build/$t.regress.log" 2>&1 ||
+      { echo "$t: a regression input fails again (see $build/$t.regress.log)"; status=1; }
+  fi
+  log="$build/$t.fuzz.log"
+  set +e
+  ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" \
+    "$build/fuzz/${t}_fuzz" -max_total_time="$secs" -jobs=1 -workers=1 -timeout=10 -rss_limit_mb=2048 \
+    -max_len=65536 -print_final_stats=1 -artifact_prefix="$crashes/" "$work" >"$log" 2>&1
+  rc=$?
+  set -e
+  execs="$(awk '/stat::number_of_executed_units/ {print $2}' "$log" | tail -n1)"
+  rate="$(awk '/stat::average_exec_per_sec/ {print $2}' "$log" | tail -n1)"
+  cov="$(grep -o 'cov: [0-9]*' "$log" | tail -n1 | awk '{print $2}')"
+  corp="$(find "$work" -type f | wc -l)"
+  printf '%-11s %10s execs %7s exec/s  cov %6s  corpus %5s  %s\n' "$t" "${execs:-?}" "${rate:-?}" \
+    "${cov:-?}" "$corp" "$([[ $rc -eq 0 ]] && echo ok || echo "FAILED (rc $rc, see $log)")"
+  [[ $rc -eq 0 ]] || status=1
+  if [[ "${FUZZ_KEEP_CORPUS:-0}" == 1 ]]; then
+    "$build/fuzz/${t}_fuzz" -merge=1 "fuzz/corpus/$t" "$work" >/dev/null 2>&1 || true
+  fi
+done
+exit $status
