@@ -232,8 +232,8 @@ LearnReport learn(const db::Store& store, const LearnOptions& o) {
     stored.emplace(std::tuple{m.key, m.type, m.role}, std::move(m));
 
   LearnReport report;
-  db::Transaction tx(store);
-  std::map<Key, std::vector<Model>> destinations;
+  // Fit first, write afterwards: the write lock is held only for the writes.
+  std::vector<std::pair<Model, bool>> results;  // model, refit
   std::set<std::tuple<Key, std::string, Role>> kept;
   std::set<Key> keys;
   for (const Input& in : inputs) {
@@ -262,11 +262,16 @@ LearnReport learn(const db::Store& store, const LearnOptions& o) {
       m.surface = in.surface;
       m.fingerprint = fp;
       m.symbolic_location = in.symbolic;
-      save_model(store, m);
     }
     (refit ? report.refit : report.reused)++;
     report.models.push_back(summarise(m, refit));
-    if (in.role == Role::Destination) destinations[in.key].push_back(std::move(m));
+    results.emplace_back(std::move(m), refit);
+  }
+  db::Transaction tx(store);
+  std::map<Key, std::vector<Model>> destinations;
+  for (auto& [m, refit] : results) {
+    if (refit) save_model(store, m);
+    if (m.role == Role::Destination) destinations[m.key].push_back(std::move(m));
   }
   for (const auto& [id, m] : stored) {
     if (kept.count(id)) continue;

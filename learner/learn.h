@@ -17,7 +17,7 @@
 // component i of A relates to the component j of B with the nearest mean.
 // The fingerprint hashes the model's sorted input rows, its symbolic location and the
 // options; an unchanged fingerprint reuses the stored model. Models whose type no longer
-// qualifies are deleted. Everything is written in one transaction.
+// qualifies are deleted. Models are fitted first and then written in one transaction.
 #pragma once
 
 #include <cstdint>
