@@ -3,6 +3,7 @@
 #include "learner/render.h"
 
 #include <cairo.h>
+#include <dlfcn.h>
 
 #include <array>
 #include <filesystem>
@@ -15,6 +16,16 @@ using namespace placekb;
 using namespace placekb::learner;
 
 namespace {
+
+// cairo keeps its font faces, and fontconfig its configuration, in static caches; release
+// them at exit so that LeakSanitizer (make test-asan) sees no leaks. FcFini is looked up
+// at run time: fontconfig comes in through cairo and is not linked directly.
+struct ReleaseCairoCaches {
+  ~ReleaseCairoCaches() {
+    cairo_debug_reset_static_data();
+    if (auto* fini = reinterpret_cast<void (*)()>(dlsym(RTLD_DEFAULT, "FcFini"))) fini();
+  }
+} release_cairo_caches;
 
 Costmap thesis_like() {
   Costmap cm;
