@@ -1,0 +1,221 @@
+// `placekb evaluate [--json] [--runs 100] [--seats 4] [--seed S] [--objects bowl,spoon,cup]
+//  [--footprints FILE] [--seats-from auto|generator|model] [--folds K] [--only fit|sim]`:
+// (a) held-out log-likelihood of destination placements (leave-one-episode-out, or K-fold
+// by rows for CSV imports) against a uniform-over-table baseline, with silhouette and BIC
+// selection; (b) a seeded table-setting simulation (examples/set_table.pl's logic).
+// See learner/evaluate.h and docs/evaluate.md.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <memory>
+#include <regex>
+
+#include "cli/command.h"
+#include "cli/costmap_options.h"
+#include "db/store.h"
+#include "examples/generator/generator.h"
+#include "learner/evaluate.h"
+
+namespace {
+
+using namespace placekb;
+
+struct Options {
+  bool json = false;
+  learner::EvalOptions eval;
+  std::string objects = "bowl,spoon,cup";
+  std::string footprints;
+  std::string seats_from = "auto";
+  std::string only;
+  cli::KeyOptions key;
+};
+
+// Stores whose episodes all carry the generator's family names hold generated data.
+bool looks_generated(const db::Store& store) {
+  auto st = store.prepare("SELECT name FROM episodes");
+  static const std::regex family(
+      "(human-muesli|rob-muesli|right_side_table_muesli|full_breakfast_setup)_[0-9]+");
+  int n = 0;
+  while (st.step()) {
+    if (!std::regex_match(st.text(0), family)) return false;
+    ++n;
+  }
+  auto csv = store.prepare("SELECT count(*) FROM placements WHERE episode_id IS NULL");
+  csv.step();
+  return n > 0 && csv.int64(0) == 0;
+}
+
+std::vector<learner::SeatTruth> generator_seats() {
+  std::vector<learner::SeatTruth> out;
+  for (const auto& s : generator::seats()) out.push_back({s.name, s.x, s.y, s.facing});
+  return out;
+}
+
+std::string num(double v) {
+  return std::isfinite(v) ? fmt::format("{:.4f}", v) : "null";
+}
+
+std::string json_score(const learner::FitScore& s) {
+  return fmt::format(
+      R"({{"scored":{},"uniform":{},"silhouette":{},"bic":{},"silhouette_k":{},"bic_k":{}}})",
+      s.scored, num(s.uniform), num(s.silhouette), num(s.bic), num(s.silhouette_k), num(s.bic_k));
+}
+
+void print_json(const learner::EvalReport& r) {
+  std::string out = fmt::format("{{\"key\":{}", cli::json_key(r.key));
+  if (r.fit) {
+    const auto& f = *r.fit;
+    out += fmt::format(R"(,"fit":{{"method":"{}","folds":{},"unscored":{},"boxes":{{)", f.method,
+                       f.folds, f.unscored);
+    bool first = true;
+    for (const auto& [s, b] : f.boxes) {
+      out += fmt::format(R"({}{}:{{"xmin":{},"ymin":{},"xmax":{},"ymax":{},"source":"{}"}})",
+                         first ? "" : ",", cli::json_str(s), b.xmin, b.ymin, b.xmax, b.ymax,
+                         f.box_source.at(s));
+      first = false;
+    }
+    out += "},\"types\":{";
+    first = true;
+    for (const auto& [t, s] : f.types) {
+      out += fmt::format("{}{}:{}", first ? "" : ",", cli::json_str(t), json_score(s));
+      first = false;
+    }
+    out += fmt::format("}},\"overall\":{}}}", json_score(f.overall));
+  }
+  if (r.sim) {
+    const auto& s = *r.sim;
+    out += fmt::format(R"(,"simulation":{{"runs":{},"seats":{},"objects":[)", s.runs, s.seats);
+    for (size_t i = 0; i < s.objects.size(); ++i)
+      out += (i ? "," : "") + cli::json_str(s.objects[i]);
+    out += fmt::format(R"(],"seats_source":"{}","seat_list":[)", s.seats_source);
+    for (size_t i = 0; i < s.seat_list.size(); ++i) {
+      const auto& t = s.seat_list[i];
+      out += fmt::format(R"({}{{"name":{},"x":{},"y":{},"facing":{}}})", i ? "," : "",
+                         cli::json_str(t.name), t.x, t.y, t.facing);
+    }
+    out += fmt::format(
+        R"(],"table":{{"xmin":{},"ymin":{},"xmax":{},"ymax":{}}},"requested":{},"placed":{},)"
+        R"("on_table":{},"on_table_pct":{},"spoons":{},"spoons_right":{},"spoon_right_pct":{},)"
+        R"("overlap_pairs":{},"overlaps_per_run":{},"runs_with_overlap":{},"overlap_run_pct":{},)"
+        R"("overlaps_by_pair":{{)",
+        s.table.xmin, s.table.ymin, s.table.xmax, s.table.ymax, s.requested, s.placed, s.on_table,
+        num(s.on_table_pct()), s.spoons, s.spoons_right, num(s.spoon_pct()), s.overlap_pairs,
+        num(s.overlaps_per_run()), s.runs_with_overlap, num(s.overlap_run_pct()));
+    bool first = true;
+    for (const auto& [p, n] : s.overlaps_by_pair) {
+      out += fmt::format("{}{}:{}", first ? "" : ",", cli::json_str(p), n);
+      first = false;
+    }
+    out += "}}";
+  }
+  fmt::print("{}}}\n", out);
+}
+
+void print_table(const learner::EvalReport& r) {
+  fmt::print("key: {}/{}/{}/{}\n", r.key.kitchen, r.key.human, r.key.context, r.key.table);
+  if (r.fit) {
+    const auto& f = *r.fit;
+    fmt::print("\n(a) held-out fit: {} ({} folds), mean log-likelihood per placement (nats)\n",
+               f.method, f.folds);
+    for (const auto& [s, b] : f.boxes)
+      fmt::print("    uniform baseline on {}: box x [{:.3f}, {:.3f}] y [{:.3f}, {:.3f}] ({})\n", s,
+                 b.xmin, b.xmax, b.ymin, b.ymax, f.box_source.at(s));
+    fmt::print("    columns: mean, median, % of placements above uniform, mean k over folds\n");
+    fmt::print("{:<31} {:>4} {:>7} | {:>7} {:>7} {:>5} {:>4} | {:>8} {:>7} {:>5} {:>4}\n", "type",
+               "n", "uniform", "sil", "median", "win%", "k", "bic", "median", "win%", "k");
+    auto row = [](const std::string& name, const learner::FitScore& s) {
+      fmt::print(
+          "{:<31} {:>4} {:>7.2f} | {:>7.2f} {:>7.2f} {:>5.0f} {:>4.1f} | {:>8.2f} {:>7.2f} "
+          "{:>5.0f} "
+          "{:>4.1f}\n",
+          name, s.scored, s.uniform, s.silhouette, s.silhouette_median, s.silhouette_wins,
+          s.silhouette_k, s.bic, s.bic_median, s.bic_wins, s.bic_k);
+    };
+    for (const auto& [t, s] : f.types) row(t, s);
+    row("overall", f.overall);
+    if (f.unscored)
+      fmt::print("({} held-out placements not scored: too few training rows of their type)\n",
+                 f.unscored);
+  }
+  if (r.sim) {
+    const auto& s = *r.sim;
+    std::string objs;
+    for (const auto& o : s.objects) objs += (objs.empty() ? "" : ", ") + o;
+    fmt::print("\n(b) table setting: {} seeded runs, {} seats, objects per seat: {}\n", s.runs,
+               s.seats, objs);
+    fmt::print("    seats from {}:", s.seats_source);
+    for (const auto& t : s.seat_list) fmt::print(" {} ({:.3f}, {:.3f})", t.name, t.x, t.y);
+    fmt::print("\n");
+    fmt::print("objects placed:            {} of {}\n", s.placed, s.requested);
+    fmt::print("poses on the table:        {:.1f} %\n", s.on_table_pct());
+    fmt::print("spoons right of own bowl:  {:.1f} % ({} of {})\n", s.spoon_pct(), s.spoons_right,
+               s.spoons);
+    fmt::print("overlapping pairs per run: {:.2f} (runs with any: {:.1f} %)\n",
+               s.overlaps_per_run(), s.overlap_run_pct());
+    for (const auto& [p, n] : s.overlaps_by_pair) fmt::print("    {}: {}\n", p, n);
+  }
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  size_t b = 0;
+  while (b <= s.size()) {
+    size_t e = s.find(',', b);
+    if (e == std::string::npos) e = s.size();
+    if (e > b) out.push_back(s.substr(b, e - b));
+    b = e + 1;
+  }
+  return out;
+}
+
+const cli::Registrar reg{
+    "evaluate", "Held-out log-likelihood and a table-setting simulation (numbers, not pictures)",
+    [](CLI::App& sub) {
+      auto o = std::make_shared<Options>();
+      sub.add_flag("--json", o->json, "Machine-readable output");
+      sub.add_option("--runs", o->eval.runs, "Simulation runs (run r uses seed S + r)")
+          ->check(CLI::NonNegativeNumber);
+      sub.add_option("--seats", o->eval.seats, "Seats the planner sets")->check(CLI::Range(1, 64));
+      sub.add_option("--seed", o->eval.seed, "Seed of the runs, the K-fold split and the fits");
+      sub.add_option("--objects", o->objects, "Objects per seat, in planning order (comma list)");
+      sub.add_option("--footprints", o->footprints,
+                     "CSV type,shape,length,width overriding the footprint table");
+      sub.add_option("--seats-from", o->seats_from,
+                     "Seat positions: generator (ground truth), model (bowl components) or auto")
+          ->check(CLI::IsMember({"auto", "generator", "model"}));
+      sub.add_option("--folds", o->eval.folds, "K for K-fold (placements without episodes)")
+          ->check(CLI::Range(2, 1000));
+      sub.add_option("--min-samples", o->eval.min_samples, "As for learn")
+          ->check(CLI::PositiveNumber);
+      sub.add_option("--max-components", o->eval.max_components, "As for learn")
+          ->check(CLI::PositiveNumber);
+      sub.add_option("--only", o->only, "Run only the held-out fit or only the simulation")
+          ->check(CLI::IsMember({"fit", "sim"}));
+      o->key.add(sub);
+      return [o](const cli::Context& ctx) {
+        db::OpenOptions oo;
+        oo.read_only = true;
+        auto store = db::Store::open(ctx.db_path, oo);
+        learner::EvalOptions e = o->eval;
+        e.key = o->key.filter();
+        e.objects = split(o->objects);
+        if (e.objects.empty()) throw Error(Error::Kind::Usage, "--objects: give at least one");
+        e.bowl = e.objects.front();
+        if (std::find(e.objects.begin(), e.objects.end(), "spoon") == e.objects.end()) e.spoon = "";
+        if (!o->footprints.empty())
+          e.footprints = learner::read_footprints(o->footprints, e.footprints);
+        const bool gen =
+            o->seats_from == "generator" || (o->seats_from == "auto" && looks_generated(store));
+        if (gen) e.seats_truth = generator_seats();
+        e.fit = o->only != "sim";
+        e.simulate = o->only != "fit";
+        const auto report = learner::evaluate(store, e);
+        if (o->json)
+          print_json(report);
+        else
+          print_table(report);
+        return 0;
+      };
+    }};
+
+}  // namespace

@@ -1,0 +1,564 @@
+#include "learner/evaluate.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "db/error.h"
+#include "reasoner/csv.h"
+#include "reasoner/placements.h"
+
+namespace placekb::learner {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// ---- footprints ------------------------------------------------------------------
+
+struct Corners {
+  Eigen::Vector2d c[4];
+};
+
+Corners box_corners(const Footprint& f, const Pose& p) {
+  const Eigen::Vector2d u(std::cos(p.yaw), std::sin(p.yaw)), v(-u.y(), u.x());
+  const Eigen::Vector2d o(p.x, p.y);
+  const double a = f.length / 2, b = f.width / 2;
+  return {{o + a * u + b * v, o - a * u + b * v, o - a * u - b * v, o + a * u - b * v}};
+}
+
+// Separating axis test of two convex quadrilaterals.
+bool boxes_overlap(const Corners& A, const Corners& B) {
+  for (const Corners* P : {&A, &B}) {
+    for (int e = 0; e < 2; ++e) {
+      const Eigen::Vector2d edge = P->c[e + 1] - P->c[e];
+      const Eigen::Vector2d axis(-edge.y(), edge.x());
+      double amin = std::numeric_limits<double>::infinity(), amax = -amin;
+      double bmin = amin, bmax = -amin;
+      for (int i = 0; i < 4; ++i) {
+        const double pa = axis.dot(A.c[i]), pb = axis.dot(B.c[i]);
+        amin = std::min(amin, pa);
+        amax = std::max(amax, pa);
+        bmin = std::min(bmin, pb);
+        bmax = std::max(bmax, pb);
+      }
+      if (amax <= bmin || bmax <= amin) return false;
+    }
+  }
+  return true;
+}
+
+bool circle_box_overlap(const Footprint& circle, const Pose& pc, const Footprint& box,
+                        const Pose& pb) {
+  // The circle's centre in the box's frame, then the nearest point of the box.
+  const double dx = pc.x - pb.x, dy = pc.y - pb.y;
+  const double c = std::cos(pb.yaw), s = std::sin(pb.yaw);
+  const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
+  const double qx = std::clamp(lx, -box.length / 2, box.length / 2);
+  const double qy = std::clamp(ly, -box.width / 2, box.width / 2);
+  const double r = circle.length / 2;
+  return (lx - qx) * (lx - qx) + (ly - qy) * (ly - qy) < r * r;
+}
+
+// ---- densities -------------------------------------------------------------------
+
+double log_mixture(const std::vector<Component>& comps, const Eigen::Vector2d& p) {
+  double best = -std::numeric_limits<double>::infinity();
+  std::vector<double> terms;
+  terms.reserve(comps.size());
+  for (const Component& c : comps) {
+    if (!(c.weight > 0)) continue;
+    const Eigen::Vector2d d = p - c.mean;
+    const double det = c.cov.determinant();
+    const double maha = d.dot(c.cov.ldlt().solve(d));
+    const double t = std::log(c.weight) - std::log(2 * kPi) - 0.5 * std::log(det) - 0.5 * maha;
+    terms.push_back(t);
+    best = std::max(best, t);
+  }
+  if (terms.empty()) return -std::numeric_limits<double>::infinity();
+  double sum = 0;
+  for (double t : terms) sum += std::exp(t - best);
+  return best + std::log(sum);
+}
+
+Box grow(Box b, double x, double y) {
+  b.xmin = std::min(b.xmin, x);
+  b.xmax = std::max(b.xmax, x);
+  b.ymin = std::min(b.ymin, y);
+  b.ymax = std::max(b.ymax, y);
+  return b;
+}
+
+bool inside(const Box& b, double x, double y) {
+  return x >= b.xmin && x <= b.xmax && y >= b.ymin && y <= b.ymax;
+}
+
+// The most frequent value, ties to the smallest.
+std::string mode(const std::map<std::string, int>& counts) {
+  std::string best;
+  int n = 0;
+  for (const auto& [k, c] : counts)
+    if (c > n) {
+      best = k;
+      n = c;
+    }
+  return best;
+}
+
+using Rows = std::vector<reasoner::Placement>;
+
+Rows key_rows(const db::Store& store, const Key& key) {
+  reasoner::PlacementFilter f;
+  f.complete_only = true;
+  f.kitchen = key.kitchen;
+  f.human = key.human;
+  f.context = key.context;
+  f.table = key.table;
+  Rows out;
+  for (auto& p : reasoner::list_placements(store, f))
+    if (p.to && p.to_location) out.push_back(std::move(p));
+  return out;
+}
+
+Key placements_key(const db::Store& store, const KeyFilter& filter) {
+  reasoner::PlacementFilter f;
+  f.complete_only = true;
+  std::set<Key> keys;
+  for (const auto& p : reasoner::list_placements(store, f))
+    keys.insert(Key{p.kitchen, p.human, p.context, p.table});
+  if (keys.empty()) throw Error(Error::Kind::NotFound, "no complete placements in the store");
+  return resolve_key(std::vector<Key>(keys.begin(), keys.end()), filter);
+}
+
+// Destination surface of each type: the most frequent to_location.
+std::map<std::string, std::string> destination_surfaces(const Rows& rows) {
+  std::map<std::string, std::map<std::string, int>> counts;
+  for (const auto& p : rows) ++counts[p.type][*p.to_location];
+  std::map<std::string, std::string> out;
+  for (const auto& [t, c] : counts) out[t] = mode(c);
+  return out;
+}
+
+struct SurfaceBoxes {
+  std::map<std::string, Box> box;
+  std::map<std::string, std::string> source;
+};
+
+// Per destination surface: the surfaces row grown to hold every placement on it, or the
+// placements' bounding box.
+SurfaceBoxes surface_boxes(const db::Store& store, const Key& key, const Rows& rows,
+                           const std::map<std::string, std::string>& dest) {
+  SurfaceBoxes out;
+  std::map<std::string, std::optional<Box>> pts;
+  for (const auto& p : rows) {
+    if (dest.at(p.type) != *p.to_location) continue;
+    auto& b = pts[*p.to_location];
+    b = b ? grow(*b, p.to->x, p.to->y) : Box{p.to->x, p.to->y, p.to->x, p.to->y};
+  }
+  for (const auto& [surface, b] : pts) {
+    if (auto s = surface_extent(store, key.kitchen, surface)) {
+      out.box[surface] = grow(grow(*s, b->xmin, b->ymin), b->xmax, b->ymax);
+      out.source[surface] = "surfaces";
+    } else {
+      out.box[surface] = *b;
+      out.source[surface] = "placements";
+    }
+  }
+  return out;
+}
+
+double area(const Box& b) {
+  return (b.xmax - b.xmin) * (b.ymax - b.ymin);
+}
+
+// ---- (a) held-out fit ------------------------------------------------------------
+
+// The median (mean of the two middle values for an even count); 0 for none.
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+// The percentage of i with model[i] > baseline[i].
+double wins(const std::vector<double>& model, const std::vector<double>& baseline) {
+  if (model.empty()) return 0;
+  size_t w = 0;
+  for (size_t i = 0; i < model.size(); ++i) w += model[i] > baseline[i];
+  return 100.0 * static_cast<double>(w) / static_cast<double>(model.size());
+}
+
+FitReport held_out_fit(const db::Store& store, const Key& key, const EvalOptions& o) {
+  const Rows rows = key_rows(store, key);
+  FitReport r;
+  if (rows.empty()) return r;
+  const auto dest = destination_surfaces(rows);
+  const SurfaceBoxes boxes = surface_boxes(store, key, rows, dest);
+  r.boxes = boxes.box;
+  r.box_source = boxes.source;
+
+  // Fold of each row.
+  std::vector<int> fold(rows.size());
+  const bool episodic =
+      std::all_of(rows.begin(), rows.end(), [](const auto& p) { return !p.episode.empty(); });
+  if (episodic) {
+    std::map<std::string, int> ids;
+    for (const auto& p : rows) ids.emplace(p.episode, 0);
+    int i = 0;
+    for (auto& [name, id] : ids) id = i++;
+    for (size_t j = 0; j < rows.size(); ++j) fold[j] = ids[rows[j].episode];
+    r.method = "leave-one-episode-out";
+    r.folds = i;
+  } else {
+    const int k = std::min<int>(o.folds, static_cast<int>(rows.size()));
+    std::vector<size_t> perm(rows.size());
+    for (size_t j = 0; j < perm.size(); ++j) perm[j] = j;
+    Sampler s(o.seed);
+    for (size_t j = perm.size(); j > 1; --j) {
+      const size_t m = std::min(j - 1, static_cast<size_t>(s.uniform() * static_cast<double>(j)));
+      std::swap(perm[j - 1], perm[m]);
+    }
+    for (size_t j = 0; j < perm.size(); ++j) fold[perm[j]] = static_cast<int>(j % k);
+    r.method = "k-fold";
+    r.folds = k;
+  }
+
+  std::map<std::string, std::vector<size_t>> by_type;
+  for (size_t j = 0; j < rows.size(); ++j) by_type[rows[j].type].push_back(j);
+
+  double all_u = 0, all_s = 0, all_b = 0;
+  int all_n = 0;
+  std::vector<double> all_ls, all_lb, all_uu;
+  double all_ks = 0, all_kb = 0;
+  int all_fits = 0;
+  for (const auto& [type, idx] : by_type) {
+    FitScore sc;
+    double su = 0, ss = 0, sb = 0, ks = 0, kb = 0;
+    std::vector<double> ls, lb;
+    int fits = 0;
+    const std::string& surface = dest.at(type);
+    const double uniform = -std::log(area(boxes.box.at(surface)));
+    for (int f = 0; f < r.folds; ++f) {
+      std::vector<size_t> test, train;
+      for (size_t j : idx) {
+        if (fold[j] != f)
+          train.push_back(j);
+        else if (*rows[j].to_location == surface)
+          test.push_back(j);
+      }
+      if (test.empty()) continue;
+      if (static_cast<int>(train.size()) < o.min_samples) {
+        r.unscored += static_cast<int>(test.size());
+        continue;
+      }
+      Points X(static_cast<Eigen::Index>(train.size()), 2);
+      std::vector<double> yaws(train.size());
+      for (size_t t = 0; t < train.size(); ++t) {
+        X(static_cast<Eigen::Index>(t), 0) = rows[train[t]].to->x;
+        X(static_cast<Eigen::Index>(t), 1) = rows[train[t]].to->y;
+        yaws[t] = rows[train[t]].to->yaw;
+      }
+      LearnOptions lo;
+      lo.max_components = o.max_components;
+      lo.min_samples = o.min_samples;
+      lo.seed = o.seed;
+      lo.criterion = Criterion::Silhouette;
+      const Model ms = fit_model(X, yaws, lo, 0);
+      lo.criterion = Criterion::Bic;
+      const Model mb = fit_model(X, yaws, lo, 0);
+      ks += static_cast<double>(ms.components.size());
+      kb += static_cast<double>(mb.components.size());
+      ++fits;
+      for (size_t j : test) {
+        const Eigen::Vector2d p(rows[j].to->x, rows[j].to->y);
+        su += uniform;
+        ls.push_back(log_mixture(ms.components, p));
+        lb.push_back(log_mixture(mb.components, p));
+        ss += ls.back();
+        sb += lb.back();
+        all_uu.push_back(uniform);
+        ++sc.scored;
+      }
+    }
+    if (sc.scored == 0) continue;
+    sc.uniform = su / sc.scored;
+    sc.silhouette = ss / sc.scored;
+    sc.bic = sb / sc.scored;
+    sc.silhouette_k = ks / fits;
+    sc.bic_k = kb / fits;
+    sc.silhouette_median = median(ls);
+    sc.bic_median = median(lb);
+    sc.silhouette_wins = wins(ls, std::vector<double>(ls.size(), uniform));
+    sc.bic_wins = wins(lb, std::vector<double>(lb.size(), uniform));
+    all_ls.insert(all_ls.end(), ls.begin(), ls.end());
+    all_lb.insert(all_lb.end(), lb.begin(), lb.end());
+    r.types[type] = sc;
+    all_u += su;
+    all_s += ss;
+    all_b += sb;
+    all_n += sc.scored;
+    all_ks += ks;
+    all_kb += kb;
+    all_fits += fits;
+  }
+  if (all_n > 0) {
+    r.overall.scored = all_n;
+    r.overall.uniform = all_u / all_n;
+    r.overall.silhouette = all_s / all_n;
+    r.overall.bic = all_b / all_n;
+    r.overall.silhouette_k = all_ks / all_fits;
+    r.overall.bic_k = all_kb / all_fits;
+    r.overall.silhouette_median = median(all_ls);
+    r.overall.bic_median = median(all_lb);
+    r.overall.silhouette_wins = wins(all_ls, all_uu);
+    r.overall.bic_wins = wins(all_lb, all_uu);
+  }
+  return r;
+}
+
+// ---- (b) simulation --------------------------------------------------------------
+
+// Facing of a seat at (x, y): into the table across the nearest edge of the box.
+double facing_from_edge(const Box& t, double x, double y) {
+  const double d[4] = {std::abs(x - t.xmax), std::abs(x - t.xmin), std::abs(y - t.ymin),
+                       std::abs(y - t.ymax)};
+  const double facing[4] = {kPi, 0, kPi / 2, -kPi / 2};
+  return facing[std::min_element(d, d + 4) - d];
+}
+
+size_t nearest_seat(const std::vector<SeatTruth>& seats, const Pose& p) {
+  size_t best = 0;
+  double bd = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < seats.size(); ++i) {
+    const double d = std::hypot(seats[i].x - p.x, seats[i].y - p.y);
+    if (d < bd) {
+      bd = d;
+      best = i;
+    }
+  }
+  return best;
+}
+
+SimReport simulate(const db::Store& store, CostmapEngine& engine, const Key& key,
+                   const EvalOptions& o) {
+  SimReport r;
+  r.runs = o.runs;
+  r.seats = o.seats;
+  r.objects = o.objects;
+
+  // The table: the bowl's destination surface box, else the placements' box.
+  const Costmap bowls = engine.query({o.bowl, key, Role::Destination, {}, Weights::Learned});
+  const Rows rows = key_rows(store, key);
+  const auto dest = destination_surfaces(rows);
+  const SurfaceBoxes boxes = surface_boxes(store, key, rows, dest);
+  if (bowls.surface_box) {
+    r.table = *bowls.surface_box;
+  } else if (bowls.surface && boxes.box.count(*bowls.surface)) {
+    r.table = boxes.box.at(*bowls.surface);
+  } else {
+    throw Error(Error::Kind::NotFound,
+                fmt::format("no table extent known for {}'s destination", bowls.type));
+  }
+
+  if (o.seats_truth) {
+    r.seat_list = *o.seats_truth;
+    r.seats_source = "ground truth";
+  } else {
+    for (const Component& c : bowls.components)
+      r.seat_list.push_back({fmt::format("{} {}", bowls.type, c.index), c.mean.x(), c.mean.y(),
+                             facing_from_edge(r.table, c.mean.x(), c.mean.y())});
+    r.seats_source = "bowl components";
+  }
+  if (r.seat_list.empty()) throw Error(Error::Kind::NotFound, "no seats known");
+
+  Sampler sampler;
+  for (int run = 0; run < o.runs; ++run) {
+    sampler.seed(o.seed + static_cast<uint64_t>(run));
+    const auto plan = plan_table(engine, key, o.seats, o.objects, sampler);
+    std::vector<const PlannedObject*> placed;
+    for (const auto& p : plan) {
+      ++r.requested;
+      if (!p.placed) continue;
+      ++r.placed;
+      placed.push_back(&p);
+      if (inside(r.table, p.pose.x, p.pose.y)) ++r.on_table;
+    }
+    for (const auto* s : placed) {
+      if (s->name != o.spoon) continue;
+      ++r.spoons;
+      const size_t seat = nearest_seat(r.seat_list, s->pose);
+      const double phi = r.seat_list[seat].facing;
+      const Eigen::Vector2d right(std::sin(phi), -std::cos(phi)), fwd(std::cos(phi), std::sin(phi));
+      for (const auto* b : placed) {
+        if (b->name != o.bowl || nearest_seat(r.seat_list, b->pose) != seat) continue;
+        const Eigen::Vector2d d(s->pose.x - b->pose.x, s->pose.y - b->pose.y);
+        if (d.norm() <= o.spoon_tolerance && d.dot(right) > std::abs(d.dot(fwd))) {
+          ++r.spoons_right;
+          break;
+        }
+      }
+    }
+    int pairs = 0;
+    for (size_t i = 0; i < placed.size(); ++i)
+      for (size_t j = i + 1; j < placed.size(); ++j) {
+        const auto* a = placed[i];
+        const auto* b = placed[j];
+        if (footprints_overlap(footprint_of(o.footprints, a->type), a->pose,
+                               footprint_of(o.footprints, b->type), b->pose)) {
+          ++pairs;
+          const auto& [x, y] = std::minmax(a->type, b->type);
+          ++r.overlaps_by_pair[x + "/" + y];
+        }
+      }
+    r.overlap_pairs += pairs;
+    if (pairs) ++r.runs_with_overlap;
+  }
+  return r;
+}
+
+}  // namespace
+
+// ---- public ----------------------------------------------------------------------
+
+FootprintTable default_footprints() {
+  using S = Footprint::Shape;
+  return {
+      {"BowlLarge", {S::Circle, 0.16, 0.16}},
+      {"PlateClassic28", {S::Circle, 0.28, 0.28}},
+      {"SpoonSoup", {S::Box, 0.18, 0.04}},
+      {"SpoonDessert", {S::Box, 0.14, 0.03}},
+      {"KnifeTable", {S::Box, 0.22, 0.025}},
+      {"ForkTable", {S::Box, 0.19, 0.03}},
+      {"Cup", {S::Circle, 0.09, 0.09}},
+      {"GlassRound", {S::Circle, 0.08, 0.08}},
+      {"GlassTall", {S::Circle, 0.07, 0.07}},
+      {"JaNougatBits", {S::Box, 0.19, 0.07}},
+      {"KoellnMuesliKnusperHonigNuss", {S::Box, 0.19, 0.07}},
+      {"KoellnMuesliCranberry", {S::Box, 0.19, 0.07}},
+      {"BaerenMarkeFrischeAlpenmilch38", {S::Box, 0.07, 0.07}},
+      {"HohesCOrange", {S::Circle, 0.08, 0.08}},
+      {"*", {S::Circle, 0.10, 0.10}},
+  };
+}
+
+FootprintTable read_footprints(const std::string& path, FootprintTable base) {
+  std::ifstream in(path);
+  if (!in) throw Error(Error::Kind::InvalidInput, fmt::format("{}: cannot open", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const auto records = reasoner::parse_csv(ss.str(), path);
+  for (size_t i = 0; i < records.size(); ++i) {
+    const auto& rec = records[i];
+    if (i == 0) continue;  // header
+    if (rec.fields.size() == 1 && rec.fields[0].empty()) continue;
+    auto bad = [&](const std::string& what) {
+      return Error(Error::Kind::InvalidInput,
+                   fmt::format("{}:{}: {} (expected type,shape,length,width with shape circle or "
+                               "box and sizes in metres)",
+                               path, rec.line, what));
+    };
+    if (rec.fields.size() < 3 || rec.fields.size() > 4) throw bad("wrong number of fields");
+    Footprint f;
+    if (rec.fields[1] == "circle")
+      f.shape = Footprint::Shape::Circle;
+    else if (rec.fields[1] == "box")
+      f.shape = Footprint::Shape::Box;
+    else
+      throw bad(fmt::format("unknown shape '{}'", rec.fields[1]));
+    auto number = [&](const std::string& s) {
+      size_t used = 0;
+      double v = 0;
+      try {
+        v = std::stod(s, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != s.size() || s.empty() || !(v > 0)) throw bad(fmt::format("bad size '{}'", s));
+      return v;
+    };
+    f.length = number(rec.fields[2]);
+    if (f.shape == Footprint::Shape::Box) {
+      if (rec.fields.size() < 4) throw bad("a box needs a width");
+      f.width = number(rec.fields[3]);
+    } else {
+      f.width = f.length;
+    }
+    base[rec.fields[0]] = f;
+  }
+  return base;
+}
+
+Footprint footprint_of(const FootprintTable& t, const std::string& type) {
+  if (auto it = t.find(type); it != t.end()) return it->second;
+  if (auto it = t.find("*"); it != t.end()) return it->second;
+  return {};
+}
+
+bool footprints_overlap(const Footprint& a, const Pose& pa, const Footprint& b, const Pose& pb) {
+  using S = Footprint::Shape;
+  if (a.shape == S::Circle && b.shape == S::Circle) {
+    const double r = (a.length + b.length) / 2;
+    return std::hypot(pa.x - pb.x, pa.y - pb.y) < r;
+  }
+  if (a.shape == S::Circle) return circle_box_overlap(a, pa, b, pb);
+  if (b.shape == S::Circle) return circle_box_overlap(b, pb, a, pa);
+  return boxes_overlap(box_corners(a, pa), box_corners(b, pb));
+}
+
+std::vector<PlannedObject> plan_table(CostmapEngine& engine, const Key& key, int seats,
+                                      const std::vector<std::string>& objects, Sampler& sampler) {
+  std::vector<PlannedObject> out;
+  std::vector<PlacedObject> placed;
+  for (int round = 0; round < seats; ++round) {
+    for (const std::string& name : objects) {
+      PlannedObject po;
+      po.round = round;
+      po.name = name;
+      try {
+        const Costmap cm = engine.query({name, key, Role::Destination, placed, Weights::Learned});
+        po.type = cm.type;
+        po.rule = cm.rule;
+        if (!cm.components.empty()) {
+          po.pose = sampler.sample(cm.components);
+          po.placed = true;
+          placed.push_back({name, po.pose.x, po.pose.y});
+        }
+      } catch (const Error& e) {
+        if (e.kind() != Error::Kind::NotFound) throw;
+      }
+      out.push_back(std::move(po));
+    }
+  }
+  return out;
+}
+
+EvalReport evaluate(const db::Store& store, const EvalOptions& o) {
+  if (o.runs < 0) throw Error(Error::Kind::InvalidArgument, "runs must be >= 0");
+  if (o.seats < 1) throw Error(Error::Kind::InvalidArgument, "seats must be >= 1");
+  if (o.folds < 2) throw Error(Error::Kind::InvalidArgument, "folds must be >= 2");
+  if (o.min_samples < 1) throw Error(Error::Kind::InvalidArgument, "min-samples must be >= 1");
+  if (o.max_components < 1)
+    throw Error(Error::Kind::InvalidArgument, "max-components must be >= 1");
+  if (!(o.spoon_tolerance > 0))
+    throw Error(Error::Kind::InvalidArgument, "the spoon tolerance must be positive");
+  EvalReport r;
+  if (o.simulate) {
+    CostmapEngine engine(store);
+    r.key = engine.resolve_key(o.key);
+    r.sim = simulate(store, engine, r.key, o);
+  } else {
+    r.key = placements_key(store, o.key);
+  }
+  if (o.fit) r.fit = held_out_fit(store, r.key, o);
+  return r;
+}
+
+}  // namespace placekb::learner

@@ -1,0 +1,157 @@
+// Numbers instead of pictures (issue 6): how well the learned placement models predict
+// held-out demonstrations, and how a table-setting planner that uses them fares.
+//
+// (a) Held-out fit. The complete placements of one key are split into folds:
+//     - by episode (leave-one-episode-out) when every placement comes from an episode;
+//     - otherwise (CSV imports carry no episodes) K folds by rows: the rows in
+//       list_placements order are shuffled with a seeded Fisher-Yates (mt19937_64) and
+//       row i of the shuffle goes to fold i mod K.
+//     For each fold and destination type, the model is refitted in memory on the other
+//     folds with the learner's own fit_model (nothing is written to the store), once
+//     with silhouette and once with BIC selection, and the fold's placements of that type
+//     on the type's destination surface (the symbolic location over all the data) are
+//     scored: log of the mixture density (learned weights) at the placement's position.
+//     A type whose training part has fewer than min_samples placements is not scored in
+//     that fold. The baseline is a uniform density over the table: -ln(area of B), where
+//     B is the surface's box (the `surfaces` row) grown to contain every scored point, or,
+//     without a surfaces row, the bounding box of the scored points on that surface.
+// (b) Table-setting simulation: `runs` runs of plan_table (the logic of
+//     examples/set_table.pl) for `seats` seats, run r seeded with seed + r, measuring:
+//     - the share of sampled poses whose position lies inside the table box (the
+//       costmap's surface box, else the box of (a));
+//     - the share of spoons that lie within `spoon_tolerance` to the right of a bowl at
+//       the same seat: each bowl and spoon belongs to its nearest seat; the spoon counts
+//       when some bowl of its seat has d = spoon - bowl with |d| <= tolerance and
+//       d . right > |d . forward|, i.e. within 45 degrees of the seat's right;
+//       "right" of a seat facing phi is (sin phi, -cos phi);
+//     - pairwise overlaps between the placed objects' footprints (a per-type size table,
+//       see Footprint), as the mean number of overlapping pairs per run and the share of
+//       runs with at least one.
+//     Seats come from the caller (the generator's ground truth) or else from the bowl's
+//     destination components: each mean is a seat, facing the table across its nearest
+//     table edge.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "db/store.h"
+#include "learner/costmap.h"
+#include "learner/learn.h"
+#include "learner/sampling.h"
+
+namespace placekb::learner {
+
+// ---- footprints ------------------------------------------------------------------
+
+// An object's outline on the table: a circle of diameter `length`, or a box `length`
+// along the object's yaw direction and `width` across it, centred on its position.
+struct Footprint {
+  enum class Shape { Circle, Box };
+  Shape shape = Shape::Circle;
+  double length = 0.10, width = 0.10;  // m
+};
+using FootprintTable = std::map<std::string, Footprint>;  // by VR type
+
+// The built-in table (documented in docs/evaluate.md), for the thesis's VR types.
+FootprintTable default_footprints();
+// Reads `type,shape,length,width` rows (a header line first; shape circle|box; width is
+// ignored for circles) and returns `base` with those rows replacing or adding entries.
+// Error(InvalidInput) naming the file and line for a malformed row.
+FootprintTable read_footprints(const std::string& path, FootprintTable base);
+// The type's footprint, else the table's "*" entry, else a 10 cm circle.
+Footprint footprint_of(const FootprintTable& t, const std::string& type);
+// Whether two placed footprints overlap with positive area (touching is no overlap).
+bool footprints_overlap(const Footprint& a, const Pose& pa, const Footprint& b, const Pose& pb);
+
+// ---- the planner -----------------------------------------------------------------
+
+struct PlannedObject {
+  int round = 0;        // 0-based seat round of the planner
+  std::string name;     // as requested (an alias such as "spoon")
+  std::string type;     // the resolved VR type ("" when the type has no model)
+  bool placed = false;  // false: empty costmap (or no model), nothing sampled
+  CostmapRule rule = CostmapRule::Empty;
+  Pose pose;
+};
+
+// The set_table logic: for round 0..seats-1 and each object name in order, query the
+// destination costmap of the name given every object placed so far (by its requested
+// name), sample one pose from its components with `sampler` and place it. An empty
+// costmap or an unknown type leaves the object unplaced and the planner goes on.
+std::vector<PlannedObject> plan_table(CostmapEngine& engine, const Key& key, int seats,
+                                      const std::vector<std::string>& objects, Sampler& sampler);
+
+// ---- evaluation ------------------------------------------------------------------
+
+struct SeatTruth {
+  std::string name;
+  double x = 0, y = 0, facing = 0;  // facing: yaw from the person into the table
+};
+
+struct EvalOptions {
+  KeyFilter key;
+  int runs = 100;
+  int seats = 4;
+  uint64_t seed = 0;
+  int folds = 10;  // K of the K-fold split for placements without episodes
+  int max_components = 9;
+  int min_samples = 10;
+  std::vector<std::string> objects = {"bowl", "spoon", "cup"};  // per seat, in order
+  std::string bowl = "bowl", spoon = "spoon";                   // names in `objects`
+  double spoon_tolerance = 0.15;                                // m
+  std::optional<std::vector<SeatTruth>> seats_truth;            // else from the bowl model
+  FootprintTable footprints = default_footprints();
+  bool fit = true, simulate = true;  // which parts to run
+};
+
+struct FitScore {
+  int scored = 0;                                // held-out placements scored
+  double uniform = 0;                            // mean held-out log-likelihood of the baseline
+  double silhouette = 0, bic = 0;                // ... of the refitted models
+  double silhouette_median = 0, bic_median = 0;  // median held-out log-likelihood
+  double silhouette_wins = 0, bic_wins = 0;      // % of placements scored above uniform
+  double silhouette_k = 0, bic_k = 0;            // mean number of components over the folds
+};
+
+struct FitReport {
+  std::string method;  // "leave-one-episode-out" or "k-fold"
+  int folds = 0;
+  std::map<std::string, FitScore> types;          // by VR type
+  FitScore overall;                               // over every scored placement
+  std::map<std::string, Box> boxes;               // the baseline's box per surface
+  std::map<std::string, std::string> box_source;  // "surfaces" or "placements"
+  int unscored = 0;  // held-out placements of types too rare in their training part
+};
+
+struct SimReport {
+  int runs = 0, seats = 0;
+  std::vector<std::string> objects;
+  std::string seats_source;  // "ground truth" or "bowl components"
+  std::vector<SeatTruth> seat_list;
+  Box table;
+  int requested = 0, placed = 0, on_table = 0;
+  int spoons = 0, spoons_right = 0;
+  int overlap_pairs = 0, runs_with_overlap = 0;
+  std::map<std::string, int> overlaps_by_pair;  // "A/B" (sorted names) -> count
+  double on_table_pct() const { return placed ? 100.0 * on_table / placed : 0; }
+  double spoon_pct() const { return spoons ? 100.0 * spoons_right / spoons : 0; }
+  double overlaps_per_run() const { return runs ? double(overlap_pairs) / runs : 0; }
+  double overlap_run_pct() const { return runs ? 100.0 * runs_with_overlap / runs : 0; }
+};
+
+struct EvalReport {
+  Key key;
+  std::optional<FitReport> fit;
+  std::optional<SimReport> sim;
+};
+
+// Runs (a) and/or (b) on the store's placements and models. (b) needs learned models
+// (placekb learn); (a) does not. Error(NotFound) when the key resolves to nothing,
+// Error(InvalidArgument) for bad options. Reads only.
+EvalReport evaluate(const db::Store& store, const EvalOptions& opts = {});
+
+}  // namespace placekb::learner
