@@ -4,6 +4,7 @@
 % STORE holds the learned thesis models and the IslandArea surface.
 :- use_module(library(placekb)).
 :- use_module(library(lists)).
+:- use_module(library(pairs)).
 
 :- initialization(main, main).
 
@@ -27,20 +28,30 @@ main :-
     placekb_close.
 
 %   latency(+Label, +N, :Goal): N timed calls of Goal after N/10 warm-up calls; prints
-%   p50, p99 and the mean in microseconds. Each call is timed alone with get_time/1; the
-%   timer's own cost (the median of N empty timings) is subtracted.
+%   p50, p99 and the mean in microseconds of wall time (get_time/1) and, because a
+%   loaded machine pre-empts the process, also of this thread's CPU time
+%   (statistics(cputime)). The timers' own cost (the median of N empty timings) is
+%   subtracted.
 latency(Label, N, Goal) :-
     W is max(1, N // 10),
     forall(between(1, W, _), once(Goal)),
-    findall(D, ( between(1, N, _), get_time(T0), get_time(T1), D is T1 - T0 ), Empty),
-    percentile(Empty, 0.5, Overhead),
-    findall(D, ( between(1, N, _), get_time(T0), once(Goal), get_time(T1),
-                 D is max(0.0, T1 - T0 - Overhead) ), Ds),
-    percentile(Ds, 0.5, P50),
-    percentile(Ds, 0.99, P99),
-    sum_list(Ds, Sum), Mean is Sum / N,
-    format("~w~t~55|p50 ~2f us  p99 ~2f us  mean ~2f us  (n=~D)~n",
-           [Label, P50*1e6, P99*1e6, Mean*1e6, N]).
+    findall(D-C, ( between(1, N, _), timed(true, D, C) ), Empty),
+    pairs_keys_values(Empty, EW, EC),
+    percentile(EW, 0.5, OW), percentile(EC, 0.5, OC),
+    findall(D-C, ( between(1, N, _), timed(Goal, D0, C0),
+                   D is max(0.0, D0 - OW), C is max(0.0, C0 - OC) ), Ds),
+    pairs_keys_values(Ds, Wall, Cpu),
+    percentile(Wall, 0.5, P50), percentile(Wall, 0.99, P99),
+    percentile(Cpu, 0.5, C50), percentile(Cpu, 0.99, C99),
+    sum_list(Wall, Sum), Mean is Sum / N,
+    format("~w~t~52|wall p50 ~1f p99 ~1f mean ~1f us | cpu p50 ~1f p99 ~1f us (n=~D)~n",
+           [Label, P50*1e6, P99*1e6, Mean*1e6, C50*1e6, C99*1e6, N]).
+
+timed(Goal, Wall, Cpu) :-
+    statistics(cputime, C0), get_time(T0),
+    once(Goal),
+    get_time(T1), statistics(cputime, C1),
+    Wall is T1 - T0, Cpu is C1 - C0.
 
 percentile(Xs, P, V) :-
     msort(Xs, S),
