@@ -89,15 +89,21 @@ int run(const Options& o) {
   // 3. Learn.
   const auto learned = learner::learn(store);
   int dest = 0;
-  std::string types;
+  std::string line, types;
   for (const auto& m : learned.models) {
     if (m.role != learner::Role::Destination) continue;
     ++dest;
-    types += fmt::format("{}{} (n={}, k={})", types.empty() ? "" : ", ", m.type, m.n, m.k);
+    const std::string item = fmt::format("{} (n={}, k={})", m.type, m.n, m.k);
+    if (!line.empty() && line.size() + item.size() > 84) {  // wrap for an 88-column terminal
+      types += line + ",\n";
+      line.clear();
+    }
+    line += (line.empty() ? "   " : ", ") + item;
   }
+  types += line;
   fmt::print("3. learn:    {} models ({} destination), {} relations  [{:.2f} s]\n",
              learned.models.size(), dest, learned.relations, sw.lap());
-  fmt::print("   destination models: {}\n", types);
+  fmt::print("   destination models (placements n, components k):\n{}\n", types);
 
   // 4. The query: a bowl stands at its most popular place; where does the spoon go?
   learner::CostmapEngine engine(store);

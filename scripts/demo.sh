@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
-# `make demo` (interim): ingest the sample episodes in examples/episodes into a fresh
-# temporary store and print what it holds. Usage: scripts/demo.sh BUILD_DIR
+# `make demo`: the pipeline in one command (placekb demo: generate, ingest, learn, query,
+# picture), then the Prolog table-setting planner (examples/set_table.pl) on the store the
+# demo made. Usage: bash scripts/demo.sh [BUILD_DIR]   (default: build)
+# The hand-written sample episodes in examples/episodes ingest with
+#   placekb --db FILE ingest examples/episodes
 set -euo pipefail
-build="${1:-build}"
-here="$(cd "$(dirname "$0")/.." && pwd)"
-exe="$build/placekb"
-[[ -x "$exe" ]] || exe="$here/$build/placekb"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-db="$tmp/demo.db"
-echo "== placekb ingest examples/episodes"
-"$exe" ingest "$here/examples/episodes" --db "$db"
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BUILD=${1:-build}
+case "$BUILD" in /*) ;; *) BUILD="$PWD/$BUILD" ;; esac
+DIR="$BUILD/demo"
+SWIPL=${PLACEKB_SWIPL:-swipl}
+
+"$BUILD/placekb" demo --dir "$DIR"
+
 echo
-echo "== placekb stats"
-"$exe" stats --db "$db"
-echo
-echo "== first pose samples of Cup_80jZ (placekb poses --csv)"
-"$exe" poses --db "$db" --episode breakfast_1 --entity Cup_80jZ --csv >"$tmp/poses.csv"
-head -n 6 "$tmp/poses.csv"
+echo "6. plan:     a breakfast table for 4 seats, in Prolog (examples/set_table.pl):"
+echo "   swipl -p library=prolog -p foreign=$BUILD/lib examples/set_table.pl -- --db $DIR/demo.db --seats 4 --seed 1"
+"$SWIPL" -q -p library="$ROOT/prolog" -p foreign="$BUILD/lib" "$ROOT/examples/set_table.pl" -- \
+  --db "$DIR/demo.db" --seats 4 --seed 1 | sed 's/^/   /'
