@@ -1,5 +1,6 @@
 % Argument fuzz: every exported predicate of library(placekb) (the optional foreign ones
-% included when loaded) is called N times (default 10000, $PLACEKB_ARGFUZZ_N) with random
+% included when loaded) is called N times (default 2000 under ctest; PLACEKB_ARGFUZZ_N=10000
+% for the issue's long run) with random
 % terms: unbound, atoms, numbers, strings, compounds, partial and cyclic lists, cyclic
 % terms, huge lists. The process must not crash, and every exception must be an
 % error(Formal, Context) term with a bound Formal. Each call runs under a time limit and
@@ -17,12 +18,30 @@
 :- use_module(library(apply)).
 :- use_module(placekb_test_util).
 
-:- dynamic bad_error/3, outcome/2.
+:- dynamic bad_error/3, outcome/2, current_pi/1.
+
+% A call that ignores call_with_time_limit/2 (an uninterruptible loop in foreign code)
+% would hang the suite: a watchdog thread reports it and halts the process with 1.
+hang_limit(30).
+watchdog :- watchdog(-1, 0).
+watchdog(Last, Since) :-
+    sleep(2),
+    flag(argfuzz_calls, N, N),
+    get_time(Now),
+    (   N =\= Last
+    ->  watchdog(N, Now)
+    ;   hang_limit(L), Now - Since > L, current_pi(PI)
+    ->  format(user_error, "argfuzz: HANG (> ~w s, not interruptible) in a call of ~w; "
+               "PLACEKB_ARGFUZZ_ONLY=~w PLACEKB_ARGFUZZ_TRACE=1 shows the goal~n", [L, PI, PI]),
+        halt(1)
+    ;   watchdog(Last, Since)
+    ).
 
 setup :-
     open_synthetic_store(Db, m1, 20, 200),
     nb_setval(argfuzz_db, Db),
-    set_random(seed(20261212)).
+    set_random(seed(20261212)),
+    thread_create(watchdog, _, [detached(true)]).
 
 cleanup :-
     catch(placekb_close, _, true),
@@ -30,7 +49,7 @@ cleanup :-
     remove_store(Db).
 
 calls_per_predicate(N) :-
-    (   getenv('PLACEKB_ARGFUZZ_N', A), atom_number(A, N0) -> N = N0 ; N = 10000 ).
+    (   getenv('PLACEKB_ARGFUZZ_N', A), atom_number(A, N0) -> N = N0 ; N = 2000 ).
 
 % ---- random terms ---------------------------------------------------------------------
 atom_pool([m1, u_0, 'Obj_1', 'Bowl', 'Cup', 'GraspingSomething', 'NIL', '', foo, [],
@@ -77,7 +96,11 @@ random_term(_, D, T) :- random_term(0, D, T).
 fuzzed(Name/Ar) :-
     module_property(placekb, exports(Ex)),
     member(Name/Ar, Ex),
-    \+ memberchk(Name/Ar, [placekb_open/1, placekb_open/2, placekb_close/0]).
+    \+ memberchk(Name/Ar, [placekb_open/1, placekb_open/2, placekb_close/0]),
+    (   getenv('PLACEKB_ARGFUZZ_ONLY', Only)        % debugging: one predicate, Name/Arity
+    ->  term_to_atom(Name/Ar, Only)
+    ;   true
+    ).
 
 skip_call(placekb_close, [H]) :- \+ \+ is_handle(H).
 skip_call(placekb_use, [H]) :- \+ \+ is_handle(H).
@@ -96,9 +119,36 @@ fuzz_call(Name, Ar) :-
     (   skip_call(Name, Args)
     ->  count(skipped)
     ;   G =.. [Name|Args],
-        catch(call_with_time_limit(5, ignore(limit(3, placekb:G))), E, true),
-        classify(E, Name/Ar, G)
+        guarded_call(G, Name/Ar)
     ).
+
+guarded_call(G, PI) :-
+    (   getenv('PLACEKB_ARGFUZZ_TRACE', _)
+    ->  format(user_error, "call ~W~n", [G, [max_depth(6), quoted(true)]])
+    ;   true
+    ),
+    flag(argfuzz_calls, C, C + 1),
+    catch(call_with_time_limit(5, ignore(limit(3, placekb:G))), E, true),
+    classify(E, PI, G).
+
+% The deterministic part: every argument position gets each nasty term, the others
+% unbound and then a plausible atom.
+nasty(T) :- T = [a, b|T].
+nasty(T) :- T = f(T, 1).
+nasty([a|_]).
+nasty(T) :- numlist(1, 200000, T).
+nasty(T) :- T = [read_only(T)].
+nasty(_:_).
+
+nasty_calls(Name/Ar) :-
+    forall(( between(1, Ar, I), nasty(X), member(Fill, [unbound, m1]) ),
+           ( length(Args, Ar),
+             nth1(I, Args, X),
+             ( Fill == m1 -> maplist([A]>>(var(A) -> A = m1 ; true), Args) ; true ),
+             (   skip_call(Name, Args)
+             ->  count(skipped)
+             ;   G =.. [Name|Args], guarded_call(G, Name/Ar)
+             ) )).
 
 classify(E, _, _) :- var(E), !, count(ok).
 classify(time_limit_exceeded, _, _) :- !, count(timeout).
@@ -116,7 +166,13 @@ count(K) :-
 
 fuzz_predicate(Name/Ar) :-
     calls_per_predicate(N),
+    retractall(current_pi(_)),
+    assertz(current_pi(Name/Ar)),
+    get_time(T0),
+    nasty_calls(Name/Ar),
     forall(between(1, N, _), fuzz_call(Name, Ar)),
+    get_time(T1),
+    format(user_error, "argfuzz: ~w/~w: ~D calls in ~2f s~n", [Name, Ar, N, T1 - T0]),
     % Re-open the fixture if a call closed it (placekb_close/1 on the current handle).
     (   catch(placekb_current(_), _, fail) -> true
     ;   nb_getval(argfuzz_db, Db), placekb_open(Db)
@@ -125,7 +181,11 @@ fuzz_predicate(Name/Ar) :-
 :- begin_tests(argfuzz, [setup(setup), cleanup(cleanup)]).
 
 test(every_exported_predicate, [true(Bad == [])]) :-
-    findall(PI, fuzzed(PI), PIs),
+    findall(PI, fuzzed(PI), PIs0),
+    % placekb_learn/1 last: a cyclic options list hangs it (reported), and the watchdog
+    % then ends the run; every other predicate has been checked by then.
+    msort(PIs0, PIs1),
+    (   selectchk(placekb_learn/1, PIs1, PIs2) -> append(PIs2, [placekb_learn/1], PIs) ; PIs = PIs1 ),
     assertion(PIs \== []),
     maplist(fuzz_predicate, PIs),
     findall(K-N, outcome(K, N), Outcomes),
