@@ -45,11 +45,11 @@ class Stopwatch {
 };
 
 void print_components(const learner::Costmap& cm) {
-  fmt::print("  {:>5} {:>7} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7}\n", "index", "weight",
+  fmt::print("   {:>5} {:>7} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7}\n", "index", "weight",
              "mean_x", "mean_y", "sd_x", "sd_y", "corr", "yaw_mu", "kappa");
   for (const auto& c : cm.components) {
     const double sx = std::sqrt(c.cov(0, 0)), sy = std::sqrt(c.cov(1, 1));
-    fmt::print("  {:>5} {:>7.3f} {:>9.3f} {:>9.3f} {:>8.3f} {:>8.3f} {:>8.2f} {:>8.3f} {:>7.1f}\n",
+    fmt::print("   {:>5} {:>7.3f} {:>9.3f} {:>9.3f} {:>8.3f} {:>8.3f} {:>8.2f} {:>8.3f} {:>7.1f}\n",
                c.index, c.weight, c.mean.x(), c.mean.y(), sx, sy, c.cov(0, 1) / (sx * sy), c.yaw_mu,
                c.yaw_kappa);
   }

@@ -57,8 +57,12 @@ std::string num(double v) {
 
 std::string json_score(const learner::FitScore& s) {
   return fmt::format(
-      R"({{"scored":{},"uniform":{},"silhouette":{},"bic":{},"silhouette_k":{},"bic_k":{}}})",
-      s.scored, num(s.uniform), num(s.silhouette), num(s.bic), num(s.silhouette_k), num(s.bic_k));
+      R"({{"scored":{},"uniform":{},"silhouette":{},"bic":{},"silhouette_median":{},)"
+      R"("bic_median":{},"silhouette_wins_pct":{},"bic_wins_pct":{},"silhouette_k":{},)"
+      R"("bic_k":{}}})",
+      s.scored, num(s.uniform), num(s.silhouette), num(s.bic), num(s.silhouette_median),
+      num(s.bic_median), num(s.silhouette_wins), num(s.bic_wins), num(s.silhouette_k),
+      num(s.bic_k));
 }
 
 void print_json(const learner::EvalReport& r) {
