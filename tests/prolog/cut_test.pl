@@ -46,7 +46,15 @@ test(no_leak_after_100k_cut_queries) :-
     assertion(C1 =:= 0),
     assertion(S1 =:= S0),
     assertion(Q1 - Q0 < 65536),
-    assertion(M1 - M0 < 8 000 000).   % resident set: allow allocator noise
+    (   sanitized
+    ->  true          % ASan's quarantine holds freed memory: RSS says nothing there
+    ;   assertion(M1 - M0 < 8 000 000)   % resident set: allow allocator noise
+    ).
+
+sanitized :-
+    getenv('LD_PRELOAD', P),
+    sub_atom(P, _, _, _, asan),
+    !.
 
 test(cursor_open_while_suspended) :-
     obj_type(X, _), X == 'Obj_2', !,             % the cut frees it
