@@ -84,7 +84,7 @@ main(Argv) :-
     option(objects(Objects), Opts, [bowl, spoon, cup]),
     include([O]>>(functor(O, N, 1), memberchk(N, [kitchen, human, context, table])), Opts, Key),
     placekb_open(Db, [read_only(true)]),
-    placekb:costmap_seed(Seed),
+    costmap_seed(Seed),
     set_table(Seats, Objects, Key, Plan),
     print_plan(Db, Seats, Seed, Plan),
     placekb_close.

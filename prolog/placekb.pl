@@ -83,6 +83,7 @@ optional_foreign(placement_costmap/3).
 optional_foreign(costmap_sample/2).
 optional_foreign(costmap_samples/3).
 optional_foreign(costmap_value/4).
+optional_foreign(costmap_seed/1).
 
 export_optional_foreign :-
     forall(( optional_foreign(Name/Arity),
@@ -92,6 +93,73 @@ export_optional_foreign :-
            export(placekb:Name/Arity)).
 
 :- export_optional_foreign.
+
+%!  placekb_learn(+Options) is det.
+%
+%   Fits the placement models of the current store (SPEC §4), refitting only the models
+%   whose input changed. Options: criterion(silhouette|bic), max_components(N),
+%   min_samples(N), seed(S), frame(map|surface), storage_components(N), force(Bool),
+%   report(-learn_report(Refit, Reused, Removed)).
+
+%!  placement_component(?Key, ?Role, ?Index, ?Weight, ?Mean, ?Cov, ?Yaw) is nondet.
+%
+%   A learned component: Key = key(Kitchen, Human, Context, Table, Type) (Type may be an
+%   alias), Role = storage or destination, Mean = mean(X,Y), Cov = cov(XX,XY,YY),
+%   Yaw = yaw(Mu, Kappa). Weights of one model sum to 1.
+
+%!  placement_relation(?Key, ?TypeA, ?CompA, ?TypeB, ?CompB) is nondet.
+%
+%   Destination component CompA of TypeA relates to the component CompB of TypeB with
+%   the nearest mean ("A i <-> B j"). Key is key(Kitchen, Human, Context, Table, TypeA);
+%   key(Kitchen, Human, Context, Table) is accepted too.
+
+%!  placement_costmap(+Type, +Options, -Costmap) is det.
+%
+%   The SPEC §5 placement query for Type (a VR type such as 'SpoonSoup', an alias such
+%   as spoon, or knowrob:'SpoonSoup'). Costmap is costmap(Components, Grid) with
+%   Components = [component(I, W, mean(X,Y), cov(XX,XY,YY), yaw(Mu,Kappa)), ...] (I is
+%   the model's component index, W renormalised over the list) and
+%   Grid = grid(OriginX, OriginY, Resolution, Cols, Rows, RowLists): RowLists is a list
+%   of Rows rows of Cols floats, row 0 = lowest y, origin = corner of cell (0,0), max 1.
+%   Grid is `none` with grid(false) and for the empty costmap costmap([], none), which
+%   means nothing is left (not an error). Options:
+%     - kitchen(K), human(H), context(C), table(T): the key; an omitted part defaults to
+%       the only stored value, several raise placekb_error listing them.
+%     - role(storage|destination) (default destination)
+%     - placed([placed(Type, X, Y), ...]): objects already on the table (map frame).
+%       Placed types without a model are ignored.
+%     - resolution(R) (default 0.01 m), grid(Bool) (default true)
+%     - weights(learned|uniform) (default learned)
+%   Errors: existence_error(placekb_type, Type) for an unknown type or one without a
+%   model; type_error(placed, P) / type_error(number, X) / type_error(list, L) for a
+%   malformed placed list; domain_error(placekb_role, R), domain_error(positive_number,
+%   R), domain_error(placekb_weights, W).
+
+%!  symbolic_location(+Type, +Options, -Location) is det.
+%
+%   The surface Type is put on (destination) or kept in (role(storage)), from the
+%   learned model. Options kitchen/human/context/table/role as for placement_costmap/3.
+
+%!  costmap_sample(+Costmap, -Pose) is semidet.
+%
+%   Pose = pose(X, Y, Yaw): one draw (component by weight, 2-D normal, von Mises yaw)
+%   from this thread's sampler (seeded 0 at thread start; see costmap_seed/1). Fails for
+%   an empty costmap.
+
+%!  costmap_samples(+Costmap, +N, -Poses) is det.
+%
+%   N poses as costmap_sample/2 draws them; [] for an empty costmap.
+
+%!  costmap_seed(+Seed) is det.
+%
+%   Reseeds this thread's sampler: the same seed gives the same poses afterwards.
+
+%!  costmap_value(+Costmap, +X, +Y, -Value) is det.
+%
+%   The mixture density at (X, Y) scaled like the costmap's grid (divided by its
+%   maximum cell's density; capped at 1). With Grid = none the scale is the mixture's
+%   highest mode. 0.0 for an empty costmap.
+
 
 %!  placekb_open(+File) is det.
 %!  placekb_open(+File, +Options) is det.

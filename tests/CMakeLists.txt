@@ -34,7 +34,7 @@ if(PLACEKB_SANITIZE)
     OUTPUT_VARIABLE _asan OUTPUT_STRIP_TRAILING_WHITESPACE)
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
     OUTPUT_VARIABLE _ubsan OUTPUT_STRIP_TRAILING_WHITESPACE)
-  set(PLACEKB_PLUNIT_PRELOAD "LD_PRELOAD=${_asan}:${_ubsan};ASAN_OPTIONS=detect_leaks=0")
+  set(PLACEKB_PLUNIT_PRELOAD "LD_PRELOAD=${_asan}:${_ubsan};ASAN_OPTIONS=detect_leaks=0:use_sigaltstack=0")
 endif()
 
 file(GLOB PLACEKB_PLUNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prolog/*_test.pl)

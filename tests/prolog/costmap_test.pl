@@ -184,8 +184,8 @@ test(costmap_value) :-
 % costmap_seed/1 is called module-qualified until library(placekb) exports it.
 test(sampling) :-
     placement_costmap(spoon, [placed([placed(bowl, -0.75, 1.06)]), grid(false)], M),
-    placekb:costmap_seed(7), costmap_samples(M, 5, A),
-    placekb:costmap_seed(7), costmap_samples(M, 5, B),
+    costmap_seed(7), costmap_samples(M, 5, A),
+    costmap_seed(7), costmap_samples(M, 5, B),
     assertion(A == B),
     length(A, 5),
     A = [pose(X, Y, Yaw)|_],

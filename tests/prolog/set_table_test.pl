@@ -60,7 +60,7 @@ nearest_seat(X, Y, Seat) :-
     min_member(_-Seat, Ds).
 
 plan(Seed, Plan) :-
-    placekb:costmap_seed(Seed),
+    costmap_seed(Seed),
     set_table(4, [bowl, spoon, cup], [], Plan).
 
 :- begin_tests(set_table, [setup(setup), cleanup(cleanup)]).
@@ -105,7 +105,7 @@ test(same_seed_same_plan) :-
     assertion(A \== C).
 
 test(unknown_object_is_left_unplaced) :-
-    placekb:costmap_seed(1),
+    costmap_seed(1),
     set_table(1, [bowl, no_such_thing], [], Plan),
     assertion(Plan = [step(1, bowl, pose(_, _, _)), step(1, no_such_thing, none)]).
 
