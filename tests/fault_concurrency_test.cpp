@@ -119,6 +119,6 @@ TEST_CASE("4 concurrent ingests and a 4-thread swipl reader: no lock errors, exa
   fmt::print("fault_concurrency: {}", text);
 
   auto s = db::Store::open(db, {.read_only = true});
-  CHECK(episode_counts(s) == reference);
+  CHECK(without_placements(episode_counts(s)) == without_placements(reference));
   CHECK(integrity(s) == "ok");
 }

@@ -126,5 +126,5 @@ TEST_CASE("full disk via RLIMIT_FSIZE on the CLI: non-zero exit with the error, 
   }
   REQUIRE(run({kPlacekbExe, "ingest", d.big, "--db", db}, d.dir.file("c.txt")) == 0);
   auto s = db::Store::open(db, {.read_only = true});
-  CHECK(episode_counts(s) == d.reference);
+  CHECK(without_placements(episode_counts(s)) == without_placements(d.reference));
 }

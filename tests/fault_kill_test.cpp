@@ -29,7 +29,7 @@ TEST_CASE("kill -9 during ingest leaves only whole episodes") {
   std::mt19937 rng(20261212);
   std::uniform_int_distribution<int> delay_ms(0, 300);
   std::string db = dir.file("kb.db");
-  int killed = 0, partial = 0, completed = 0;
+  int killed = 0, partial = 0, completed = 0, no_placements = 0;
   for (int i = 0; i < 50; ++i) {
     INFO("run " << i);
     pid_t pid = spawn({kPlacekbExe, "ingest", data, "--db", db}, dir.file("out.txt"));
@@ -48,7 +48,17 @@ TEST_CASE("kill -9 during ingest leaves only whole episodes") {
     for (const auto& [name, counts] : got) {
       INFO("episode " << name);
       REQUIRE(reference.count(name) == 1);
-      CHECK(counts == reference.at(name));
+      // Entities, events, participants and pose samples land in the episode's
+      // transaction. Placements are derived afterwards (refresh_placements, its own
+      // transaction): a kill in between leaves none, and the next ingest fills them in
+      // (checked at the end), never a part of them.
+      auto want = reference.at(name);
+      auto got_whole = counts;
+      std::get<4>(got_whole) = std::get<4>(want);
+      CHECK(str(got_whole) == str(want));
+      bool placements_ok = std::get<4>(counts) == 0 || std::get<4>(counts) == std::get<4>(want);
+      CHECK(placements_ok);
+      if (std::get<4>(counts) == 0 && std::get<4>(want) != 0) ++no_placements;
     }
     if (!got.empty() && got.size() < reference.size()) ++partial;
     if (got.size() == reference.size()) {  // complete: start over on a fresh store
@@ -59,7 +69,9 @@ TEST_CASE("kill -9 during ingest leaves only whole episodes") {
   }
   // A resumed ingest completes the store.
   REQUIRE(run({kPlacekbExe, "ingest", data, "--db", db}, dir.file("last.txt")) == 0);
-  CHECK(episode_counts(db::Store::open(db, {.read_only = true})) == reference);
+  auto final_counts = episode_counts(db::Store::open(db, {.read_only = true}));
+  REQUIRE(final_counts.size() == reference.size());
+  for (const auto& [name, counts] : reference) CHECK(str(final_counts.at(name)) == str(counts));
   fmt::print(
       "fault_kill: {} of 50 runs killed, {} stores seen with some but not all episodes, "
       "{} completed\n",

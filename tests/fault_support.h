@@ -15,6 +15,8 @@
 #include <tuple>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "db/store.h"
 #include "tests/test_support.h"
 
@@ -60,6 +62,12 @@ inline std::string slurp(const std::string& path) {
 // Per episode name: entities, events, participants, pose samples, placements.
 using EpisodeCounts = std::tuple<int64_t, int64_t, int64_t, int64_t, int64_t>;
 
+inline std::string str(const EpisodeCounts& c) {
+  auto [a, b, d, e, f] = c;
+  return fmt::format("entities {} events {} participants {} samples {} placements {}", a, b, d, e,
+                     f);
+}
+
 inline std::map<std::string, EpisodeCounts> episode_counts(const db::Store& s) {
   std::map<std::string, EpisodeCounts> out;
   auto q = s.prepare(
@@ -73,6 +81,18 @@ inline std::map<std::string, EpisodeCounts> episode_counts(const db::Store& s) {
       " (SELECT count(*) FROM placements WHERE episode_id = e.id)"
       " FROM episodes e");
   while (q.step()) out[q.text(0)] = {q.int64(1), q.int64(2), q.int64(3), q.int64(4), q.int64(5)};
+  return out;
+}
+
+// The counts without placements: ingest_paths (the API) does not extract placements, the
+// CLI does, so API-made references compare on the episode's own rows only.
+inline std::map<std::string, std::string> without_placements(
+    const std::map<std::string, EpisodeCounts>& m) {
+  std::map<std::string, std::string> out;
+  for (auto [name, c] : m) {
+    std::get<4>(c) = 0;
+    out[name] = str(c);
+  }
   return out;
 }
 
