@@ -74,7 +74,7 @@ TEST_CASE("kill -9 during ingest leaves only whole episodes") {
   for (const auto& [name, counts] : reference) CHECK(str(final_counts.at(name)) == str(counts));
   fmt::print(
       "fault_kill: {} of 50 runs killed, {} stores seen with some but not all episodes, "
-      "{} completed\n",
-      killed, partial, completed);
+      "{} completed, {} episodes seen before their placements were extracted\n",
+      killed, partial, completed, no_placements);
   CHECK(killed > 0);
 }
