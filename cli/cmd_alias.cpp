@@ -3,25 +3,13 @@
 #include <fmt/format.h>
 
 #include "cli/command.h"
+#include "cli/json.h"
 #include "db/store.h"
 #include "reasoner/aliases.h"
 
 namespace {
 
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20) {
-      out += fmt::format("\\u{:04x}", c);
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
-}
+using placekb::cli::json_string;
 
 const placekb::cli::Registrar reg{
     "alias", "Manage type aliases (CRAM name -> VR type)", [](CLI::App& sub) {

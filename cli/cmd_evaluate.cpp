@@ -74,14 +74,14 @@ void print_json(const learner::EvalReport& r) {
     bool first = true;
     for (const auto& [s, b] : f.boxes) {
       out += fmt::format(R"({}{}:{{"xmin":{},"ymin":{},"xmax":{},"ymax":{},"source":"{}"}})",
-                         first ? "" : ",", cli::json_str(s), b.xmin, b.ymin, b.xmax, b.ymax,
+                         first ? "" : ",", cli::json_string(s), b.xmin, b.ymin, b.xmax, b.ymax,
                          f.box_source.at(s));
       first = false;
     }
     out += "},\"types\":{";
     first = true;
     for (const auto& [t, s] : f.types) {
-      out += fmt::format("{}{}:{}", first ? "" : ",", cli::json_str(t), json_score(s));
+      out += fmt::format("{}{}:{}", first ? "" : ",", cli::json_string(t), json_score(s));
       first = false;
     }
     out += fmt::format("}},\"overall\":{}}}", json_score(f.overall));
@@ -90,12 +90,12 @@ void print_json(const learner::EvalReport& r) {
     const auto& s = *r.sim;
     out += fmt::format(R"(,"simulation":{{"runs":{},"seats":{},"objects":[)", s.runs, s.seats);
     for (size_t i = 0; i < s.objects.size(); ++i)
-      out += (i ? "," : "") + cli::json_str(s.objects[i]);
+      out += (i ? "," : "") + cli::json_string(s.objects[i]);
     out += fmt::format(R"(],"seats_source":"{}","seat_list":[)", s.seats_source);
     for (size_t i = 0; i < s.seat_list.size(); ++i) {
       const auto& t = s.seat_list[i];
       out += fmt::format(R"({}{{"name":{},"x":{},"y":{},"facing":{}}})", i ? "," : "",
-                         cli::json_str(t.name), t.x, t.y, t.facing);
+                         cli::json_string(t.name), t.x, t.y, t.facing);
     }
     out += fmt::format(
         R"(],"table":{{"xmin":{},"ymin":{},"xmax":{},"ymax":{}}},"requested":{},"placed":{},)"
@@ -107,7 +107,7 @@ void print_json(const learner::EvalReport& r) {
         num(s.overlaps_per_run()), s.runs_with_overlap, num(s.overlap_run_pct()));
     bool first = true;
     for (const auto& [p, n] : s.overlaps_by_pair) {
-      out += fmt::format("{}{}:{}", first ? "" : ",", cli::json_str(p), n);
+      out += fmt::format("{}{}:{}", first ? "" : ",", cli::json_string(p), n);
       first = false;
     }
     out += "}}";

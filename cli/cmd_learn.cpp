@@ -8,29 +8,16 @@
 #include <string>
 
 #include "cli/command.h"
+#include "cli/json.h"
 #include "db/store.h"
 #include "learner/learn.h"
 
 namespace {
 
+using placekb::cli::json_number;
+using placekb::cli::json_string;
+
 using namespace placekb;
-
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\')
-      out += {'\\', static_cast<char>(c)};
-    else if (c < 0x20)
-      out += fmt::format("\\u{:04x}", c);
-    else
-      out += static_cast<char>(c);
-  }
-  return out + "\"";
-}
-
-std::string json_num(const std::optional<double>& v) {
-  return v && std::isfinite(*v) ? fmt::format("{}", *v) : "null";
-}
 
 std::string key_text(const learner::Key& k) {
   return fmt::format("{}/{}/{}/{}", k.kitchen, k.human, k.context, k.table);
@@ -46,8 +33,8 @@ void print_json(const learner::LearnReport& r) {
         "\"symbolic_location\":{},\"weights\":[{}],\"refit\":{}}}",
         i ? "," : "", json_string(m.key.kitchen), json_string(m.key.human),
         json_string(m.key.context), json_string(m.key.table), json_string(m.type),
-        json_string(learner::role_name(m.role)), m.n, m.k, json_num(m.score), json_num(m.bic),
-        json_num(m.log_likelihood),
+        json_string(learner::role_name(m.role)), m.n, m.k, json_number(m.score), json_number(m.bic),
+        json_number(m.log_likelihood),
         m.symbolic_location ? json_string(*m.symbolic_location) : "null", fmt::join(m.weights, ","),
         m.refit ? "true" : "false");
   }

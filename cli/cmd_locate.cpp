@@ -39,8 +39,8 @@ const cli::Registrar reg{
         if (o->json)
           fmt::print(R"({{"type":{},"role":"{}","key":{},"location":{}}})"
                      "\n",
-                     cli::json_str(type), learner::role_name(role), cli::json_key(key),
-                     cli::json_str(loc));
+                     cli::json_string(type), learner::role_name(role), cli::json_key(key),
+                     cli::json_string(loc));
         else
           fmt::print("{}\n", loc);
         return 0;

@@ -9,52 +9,24 @@
 #include <string>
 
 #include "cli/command.h"
+#include "cli/json.h"
 #include "db/store.h"
 #include "reasoner/csv.h"
 #include "reasoner/placements.h"
 
 namespace {
 
+using placekb::cli::json_number;
+using placekb::cli::json_string;
+
 using placekb::reasoner::Placement;
 using placekb::reasoner::Pose2D;
-
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20)
-          out += fmt::format("\\u{:04x}", c);
-        else
-          out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
-}
 
 std::string json_opt(const std::optional<std::string>& s) {
   return s ? json_string(*s) : "null";
 }
 std::string json_text(const std::string& s) {
   return s.empty() ? "null" : json_string(s);
-}
-std::string json_num(const std::optional<double>& v) {
-  return v ? fmt::format("{}", *v) : "null";
 }
 std::string json_pose(const std::optional<Pose2D>& p) {
   return p ? fmt::format("{{\"x\":{},\"y\":{},\"yaw\":{}}}", p->x, p->y, p->yaw) : "null";
@@ -73,8 +45,8 @@ void print_json(const std::vector<Placement>& rows) {
         p.source_row ? std::to_string(*p.source_row) : "null", json_string(p.kitchen),
         json_string(p.human), json_string(p.context), json_string(p.table), json_text(p.object),
         json_string(p.type), json_text(p.grasp_event), json_text(p.arm), json_opt(p.from_location),
-        json_pose(p.from), json_pose(p.from_surface), json_num(p.from_time),
-        json_opt(p.to_location), json_pose(p.to), json_pose(p.to_surface), json_num(p.to_time),
+        json_pose(p.from), json_pose(p.from_surface), json_number(p.from_time),
+        json_opt(p.to_location), json_pose(p.to), json_pose(p.to_surface), json_number(p.to_time),
         p.complete ? "true" : "false");
   }
   fmt::print("{}]\n", rows.empty() ? "" : "\n");

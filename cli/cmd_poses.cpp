@@ -7,31 +7,19 @@
 #include <string>
 
 #include "cli/command.h"
+#include "cli/json.h"
 #include "db/error.h"
 #include "db/poses.h"
 #include "db/store.h"
 
 namespace {
 
+using placekb::cli::json_string;
+
 struct Args {
   std::optional<std::string> episode, entity;
   bool csv = false, json = false;
 };
-
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20) {
-      out += fmt::format("\\u{:04x}", c);
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
-}
 
 const placekb::cli::Registrar reg{
     "poses", "Print pose samples as rows t,x,y,z,qx,qy,qz,qw", [](CLI::App& sub) {

@@ -7,24 +7,12 @@
 #include <tuple>
 
 #include "cli/command.h"
+#include "cli/json.h"
 #include "db/store.h"
 
 namespace {
 
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20) {
-      out += fmt::format("\\u{:04x}", c);
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
-}
+using placekb::cli::json_string;
 
 using Key = std::tuple<std::string, std::string, std::string, std::string>;
 using Counts = std::map<std::string, int64_t>;

@@ -2,6 +2,8 @@
 // placed objects given as TYPE:X,Y, and JSON output of a costmap.
 #pragma once
 
+#include "cli/json.h"
+
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -63,24 +65,10 @@ inline std::vector<learner::PlacedObject> parse_placed(const std::vector<std::st
   return out;
 }
 
-inline std::string json_str(std::string_view s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20) {
-      out += fmt::format("\\u{:04x}", c);
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
-}
-
 inline std::string json_key(const learner::Key& k) {
-  return fmt::format(R"({{"kitchen":{},"human":{},"context":{},"table":{}}})", json_str(k.kitchen),
-                     json_str(k.human), json_str(k.context), json_str(k.table));
+  return fmt::format(R"({{"kitchen":{},"human":{},"context":{},"table":{}}})",
+                     json_string(k.kitchen), json_string(k.human), json_string(k.context),
+                     json_string(k.table));
 }
 
 inline std::string json_component(const learner::Component& c) {
@@ -94,17 +82,17 @@ inline std::string json_component(const learner::Component& c) {
 inline std::string json_costmap(const learner::Costmap& cm, const learner::Grid* grid) {
   std::string out =
       fmt::format(R"({{"type":{},"key":{},"role":"{}","surface":{},"rule":"{}","anchor":{},)",
-                  json_str(cm.type), json_key(cm.key), learner::role_name(cm.role),
-                  cm.surface ? json_str(*cm.surface) : "null", learner::rule_name(cm.rule),
-                  cm.anchor.empty() ? "null" : json_str(cm.anchor));
+                  json_string(cm.type), json_key(cm.key), learner::role_name(cm.role),
+                  cm.surface ? json_string(*cm.surface) : "null", learner::rule_name(cm.rule),
+                  cm.anchor.empty() ? "null" : json_string(cm.anchor));
   out += "\"placed\":[";
   for (size_t i = 0; i < cm.placed.size(); ++i) {
     const auto& p = cm.placed[i];
     out += fmt::format(R"({}{{"type":{},"x":{},"y":{},"covers":{}}})", i ? "," : "",
-                       json_str(p.type), p.x, p.y, p.covers);
+                       json_string(p.type), p.x, p.y, p.covers);
   }
   out += "],\"ignored\":[";
-  for (size_t i = 0; i < cm.ignored.size(); ++i) out += (i ? "," : "") + json_str(cm.ignored[i]);
+  for (size_t i = 0; i < cm.ignored.size(); ++i) out += (i ? "," : "") + json_string(cm.ignored[i]);
   out += "],\"components\":[";
   for (size_t i = 0; i < cm.components.size(); ++i)
     out += (i ? "," : "") + json_component(cm.components[i]);
