@@ -31,8 +31,8 @@ watchdog(Last, Since) :-
     (   N =\= Last
     ->  watchdog(N, Now)
     ;   hang_limit(L), Now - Since > L, current_pi(PI)
-    ->  format(user_error, "argfuzz: HANG (> ~w s, not interruptible) in a call of ~w; "
-               "PLACEKB_ARGFUZZ_ONLY=~w PLACEKB_ARGFUZZ_TRACE=1 shows the goal~n", [L, PI, PI]),
+    ->  format(user_error, "argfuzz: HANG (> ~w s, not interruptible) in a call of ~w; \
+PLACEKB_ARGFUZZ_ONLY=~w PLACEKB_ARGFUZZ_TRACE=1 shows the goal~n", [L, PI, PI]),
         halt(1)
     ;   watchdog(Last, Since)
     ).
@@ -172,7 +172,12 @@ fuzz_predicate(Name/Ar) :-
     nasty_calls(Name/Ar),
     forall(between(1, N, _), fuzz_call(Name, Ar)),
     get_time(T1),
-    format(user_error, "argfuzz: ~w/~w: ~D calls in ~2f s~n", [Name, Ar, N, T1 - T0]),
+    aggregate_all(count, bad_error(Name/Ar, _, _), NBad),
+    format(user_error, "argfuzz: ~w/~w: ~D calls in ~2f s, ~D non-ISO errors kept~n",
+           [Name, Ar, N, T1 - T0, NBad]),
+    forall(bad_error(Name/Ar, G, E),
+           format(user_error, "argfuzz: non-ISO error ~W from ~W~n",
+                  [E, [max_depth(8), quoted(true)], G, [max_depth(6), quoted(true)]])),
     % Re-open the fixture if a call closed it (placekb_close/1 on the current handle).
     (   catch(placekb_current(_), _, fail) -> true
     ;   nb_getval(argfuzz_db, Db), placekb_open(Db)
