@@ -3,7 +3,7 @@
 #
 # Configures and builds build-fuzz with clang (-DPLACEKB_FUZZ=ON; ASan + UBSan +
 # coverage on the parser libraries, see fuzz/CMakeLists.txt), then runs every target
-# (event_json rawdata event_owl csv, or the ones named) with -jobs=1 on a scratch copy of
+# (event_json rawdata event_owl csv, or the ones named), one process each, on a scratch copy of
 # its seed corpus fuzz/corpus/<target>/ (the repository's corpus is not modified; set
 # FUZZ_KEEP_CORPUS=1 to merge new inputs back). Crashes are written to
 # build-fuzz/crashes/<target>/ and the script exits non-zero; keep such an input as a
@@ -36,7 +36,7 @@ for t in "${targets[@]}"; do
   log="$build/$t.fuzz.log"
   set +e
   ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" \
-    "$build/fuzz/${t}_fuzz" -max_total_time="$secs" -jobs=1 -workers=1 -timeout=10 -rss_limit_mb=2048 \
+    "$build/fuzz/${t}_fuzz" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
     -max_len=65536 -print_final_stats=1 -artifact_prefix="$crashes/" "$work" >"$log" 2>&1
   rc=$?
   set -e
