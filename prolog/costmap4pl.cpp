@@ -76,6 +76,8 @@ term_t arg(int i, term_t t) {
 // Calls f(head) for each element of a proper list; type_error(list, T) otherwise.
 template <class F>
 void for_each(term_t list, F&& f) {
+  // Rejects cyclic and partial lists before walking: the walk would not terminate.
+  if (PL_skip_list(list, 0, nullptr) != PL_LIST) throw_type_error("list", list);
   term_t tail = PL_copy_term_ref(list);
   term_t head = PL_new_term_ref();
   while (PL_get_list(tail, head, tail)) f(head);

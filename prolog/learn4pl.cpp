@@ -237,6 +237,9 @@ foreign_t pl_placekb_learn(term_t a0, int, control_t) {
   return guarded([&]() -> bool {
     learner::LearnOptions o;
     std::optional<term_t> report;
+    // A cyclic or partial options list would make the walk below loop forever (and a
+    // foreign loop cannot be interrupted): only a proper list is accepted.
+    if (PL_skip_list(a0, 0, nullptr) != PL_LIST) throw_type_error("list", a0);
     term_t list = PL_copy_term_ref(a0), head = PL_new_term_ref(), arg = PL_new_term_ref();
     while (PL_get_list(list, head, list)) {
       atom_t name;

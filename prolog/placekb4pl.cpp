@@ -861,6 +861,7 @@ std::vector<std::string> get_text_list(term_t t) {
     out.push_back(get_text(t));
     return out;
   }
+  if (PL_skip_list(t, 0, nullptr) != PL_LIST) throw_type_error("list", t);
   term_t list = PL_copy_term_ref(t);
   term_t head = PL_new_term_ref();
   while (PL_get_list(list, head, list)) out.push_back(get_text(head));
