@@ -29,7 +29,7 @@ test-asan: deps
 	  ctest --output-on-failure -j $(JOBS)
 
 # libFuzzer targets (clang, build-fuzz): `make fuzz FUZZ_SECONDS=600` runs each parser's
-# target for that long; fuzz-smoke is the 20 s per target CI runs (scripts/fuzz.sh).
+# target for that long; fuzz-smoke runs each for 20 s (scripts/fuzz.sh). CI runs neither yet.
 FUZZ_SECONDS ?= 300
 fuzz:
 	@bash scripts/fuzz.sh $(FUZZ_SECONDS)
