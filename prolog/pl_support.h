@@ -69,6 +69,8 @@ std::shared_ptr<const db::Store> current_store_ptr();
 
 // ---- errors (all throw Raised after raising the Prolog exception) ----------------
 [[noreturn]] void throw_type_error(const char* expected, term_t culprit);
+// instantiation_error when t is unbound; the getters call it before converting.
+void require_bound(term_t t);
 [[noreturn]] void throw_domain_error(const char* domain, term_t culprit);
 [[noreturn]] void throw_existence_error(const char* type, term_t culprit);
 [[noreturn]] void throw_existence_error(const char* type, std::string_view name);

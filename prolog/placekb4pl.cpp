@@ -167,10 +167,7 @@ const std::shared_ptr<Connection>& connection() {
 StoreHandle* get_handle(term_t t, atom_t* atom = nullptr) {
   void* data = nullptr;
   PL_blob_t* type = nullptr;
-  if (PL_is_variable(t)) {
-    PL_instantiation_error(t);
-    throw Raised{};
-  }
+  require_bound(t);
   if (!PL_get_blob(t, &data, nullptr, &type) || type != &store_blob) {
     throw_type_error("placekb_store", t);
   }
@@ -721,6 +718,12 @@ std::shared_ptr<const db::Store> current_store_ptr() {
   return std::shared_ptr<const db::Store>(c, &c->store);
 }
 
+void require_bound(term_t t) {
+  if (PL_is_variable(t)) {
+    PL_instantiation_error(t);
+    throw Raised{};
+  }
+}
 void throw_type_error(const char* expected, term_t culprit) {
   PL_type_error(expected, culprit);
   throw Raised{};
@@ -801,10 +804,7 @@ foreign_t raise_error(const Error& e) {
 }
 
 std::string get_text(term_t t) {
-  if (PL_is_variable(t)) {
-    PL_instantiation_error(t);
-    throw Raised{};
-  }
+  require_bound(t);
   char* s = nullptr;
   size_t len = 0;
   if (!PL_get_nchars(t, &len, &s, CVT_ATOM | CVT_STRING | REP_UTF8)) throw_type_error("atom", t);
@@ -817,10 +817,7 @@ std::optional<std::string> get_opt_text(term_t t) {
 }
 
 double get_number(term_t t) {
-  if (PL_is_variable(t)) {
-    PL_instantiation_error(t);
-    throw Raised{};
-  }
+  require_bound(t);
   double v = 0;
   if (!PL_is_number(t) || !PL_get_float(t, &v)) throw_type_error("number", t);
   return v;
@@ -832,20 +829,14 @@ std::optional<double> get_opt_number(term_t t) {
 }
 
 int64_t get_int64(term_t t) {
-  if (PL_is_variable(t)) {
-    PL_instantiation_error(t);
-    throw Raised{};
-  }
+  require_bound(t);
   int64_t v = 0;
   if (!PL_is_integer(t) || !PL_get_int64(t, &v)) throw_type_error("integer", t);
   return v;
 }
 
 bool get_bool(term_t t) {
-  if (PL_is_variable(t)) {
-    PL_instantiation_error(t);
-    throw Raised{};
-  }
+  require_bound(t);
   int v = 0;
   if (!PL_get_bool(t, &v)) throw_type_error("boolean", t);
   return v != 0;
@@ -877,10 +868,7 @@ std::string get_type(term_t t) {
     if (!PL_is_atom(prefix)) throw_type_error("atom", prefix);
     return reasoner::local_type_name(get_text(local));
   }
-  if (PL_is_variable(t)) {
-    PL_instantiation_error(t);
-    throw Raised{};
-  }
+  require_bound(t);
   if (!PL_is_atom(t) && !PL_is_string(t)) throw_type_error("type_name", t);
   return reasoner::local_type_name(get_text(t));
 }
