@@ -11,19 +11,6 @@
 
 :- shared_file_or_skip('thesis_placements.csv', _).
 
-placekb_cli(Args) :-
-    (   getenv('PLACEKB_BUILD_DIR', Build) -> true ; Build = build ),
-    directory_file_path(Build, placekb, Exe),
-    process_create(Exe, Args, [stdout(null), stderr(pipe(Err)), process(Pid)]),
-    read_string(Err, _, ErrText),
-    close(Err),
-    process_wait(Pid, Status),
-    (   Status == exit(0)
-    ->  true
-    ;   format(user_error, "placekb ~w: ~w ~s~n", [Args, Status, ErrText]),
-        fail
-    ).
-
 make_store(Db, ExtraCsv) :-
     shared_file_or_skip('thesis_placements.csv', Csv),
     temp_store(Db),

@@ -8,11 +8,14 @@
             synthetic_bowl_grasps/3,    % +Name, +NEvents, -Sorted [Ev-Start-End]
             synthetic_pose/2,           % +K, -Pose of sample K of Obj_1
             open_synthetic_store/4,     % -Db, +Name, +NEvents, +NSamples
-            remove_store/1              % +Db
+            remove_store/1,             % +Db
+            placekb_cli/1               % +Args: runs the built placekb CLI, fails on non-zero exit
           ]).
 :- use_module(library(placekb)).
 :- use_module(library(filesex)).
 :- use_module(library(lists)).
+:- use_module(library(process)).
+:- use_module(library(readutil)).
 
 %!  shared_file_or_skip(+Relative, -Path) is det.
 %
@@ -115,3 +118,20 @@ open_synthetic_store(Db, Name, NEvents, NSamples) :-
 remove_store(Db) :-
     forall(member(Suffix, ['', '-wal', '-shm']),
            ( atom_concat(Db, Suffix, F), ( exists_file(F) -> delete_file(F) ; true ) )).
+
+%!  placekb_cli(+Args) is semidet.
+%
+%   Runs BUILD/placekb with Args ($PLACEKB_BUILD_DIR, else build); fails, printing
+%   its stderr, unless it exits 0.
+placekb_cli(Args) :-
+    (   getenv('PLACEKB_BUILD_DIR', Build) -> true ; Build = build ),
+    directory_file_path(Build, placekb, Exe),
+    process_create(Exe, Args, [stdout(null), stderr(pipe(Err)), process(Pid)]),
+    read_string(Err, _, ErrText),
+    close(Err),
+    process_wait(Pid, Status),
+    (   Status == exit(0)
+    ->  true
+    ;   format(user_error, "placekb ~w: ~w ~s~n", [Args, Status, ErrText]),
+        fail
+    ).

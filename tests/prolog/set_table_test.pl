@@ -18,19 +18,6 @@
    directory_file_path(Src, 'examples/set_table', Planner),
    use_module(Planner).
 
-placekb_cli(Args) :-
-    (   getenv('PLACEKB_BUILD_DIR', Build) -> true ; Build = build ),
-    directory_file_path(Build, placekb, Exe),
-    process_create(Exe, Args, [stdout(null), stderr(pipe(Err)), process(Pid)]),
-    read_string(Err, _, ErrText),
-    close(Err),
-    process_wait(Pid, Status),
-    (   Status == exit(0)
-    ->  true
-    ;   format(user_error, "placekb ~w: ~w ~s~n", [Args, Status, ErrText]),
-        fail
-    ).
-
 setup :-
     temp_dir(Dir),
     temp_store(Db),
