@@ -7,12 +7,32 @@ target_link_libraries(placekb_catch_main PUBLIC Catch2::Catch2)
 
 get_filename_component(PLACEKB_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
 
+# Under ASan the foreign library needs the sanitizer runtime loaded before swipl's own
+# allocations: preload it into swipl (and only there, not into python used by tests).
+set(PLACEKB_PLUNIT_PRELOAD "")
+if(PLACEKB_SANITIZE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+    OUTPUT_VARIABLE _asan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
+    OUTPUT_VARIABLE _ubsan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(PLACEKB_PLUNIT_PRELOAD "LD_PRELOAD=${_asan}:${_ubsan};ASAN_OPTIONS=detect_leaks=0:use_sigaltstack=0")
+  # C++ tests that start swipl (placekb query, the concurrency test) start this wrapper
+  # instead, through PLACEKB_SWIPL, so that swipl gets the same preload.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/swipl-asan
+    "#!/bin/sh\nLD_PRELOAD='${_asan}:${_ubsan}' ASAN_OPTIONS='detect_leaks=0:use_sigaltstack=0' exec '${SWIPL}' \"$@\"\n")
+  file(CHMOD ${CMAKE_CURRENT_BINARY_DIR}/swipl-asan PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+  set(PLACEKB_CXX_TEST_ENV ";PLACEKB_SWIPL=${CMAKE_CURRENT_BINARY_DIR}/swipl-asan")
+endif()
+
 file(GLOB PLACEKB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${PLACEKB_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} $<TARGET_OBJECTS:placekb_catch_main>)
   target_link_libraries(${name} PRIVATE placekb_learner placekb_reasoner placekb_ingest placekb_db
     Catch2::Catch2 PkgConfig::LIBXML2)
+  if(name STREQUAL "render_test")
+    target_link_libraries(${name} PRIVATE PkgConfig::CAIRO)  # reads the PNGs back
+  endif()
   if(TARGET placekb_generator)
     target_link_libraries(${name} PRIVATE placekb_generator)
   endif()
@@ -23,19 +43,9 @@ foreach(src ${PLACEKB_TEST_SOURCES})
     PLACEKB_PYTHON="/usr/bin/python3")
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77
-    ENVIRONMENT "PLACEKB_SHARED_DATA=${PLACEKB_SHARED_DATA}")
+    ENVIRONMENT "PLACEKB_SHARED_DATA=${PLACEKB_SHARED_DATA}${PLACEKB_CXX_TEST_ENV}")
 endforeach()
 
-# Under ASan the foreign library needs the sanitizer runtime loaded before swipl's own
-# allocations: preload it into swipl (and only there, not into python used by tests).
-set(PLACEKB_PLUNIT_PRELOAD "")
-if(PLACEKB_SANITIZE)
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
-    OUTPUT_VARIABLE _asan OUTPUT_STRIP_TRAILING_WHITESPACE)
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
-    OUTPUT_VARIABLE _ubsan OUTPUT_STRIP_TRAILING_WHITESPACE)
-  set(PLACEKB_PLUNIT_PRELOAD "LD_PRELOAD=${_asan}:${_ubsan};ASAN_OPTIONS=detect_leaks=0:use_sigaltstack=0")
-endif()
 
 file(GLOB PLACEKB_PLUNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prolog/*_test.pl)
 foreach(src ${PLACEKB_PLUNIT_SOURCES})

@@ -4,6 +4,7 @@
 // Readers check that every episode they see is whole (its event count is the reference's),
 // so they never observe a half-committed episode.
 #include <fmt/format.h>
+#include <cstdlib>
 
 #include <fstream>
 
@@ -94,8 +95,9 @@ TEST_CASE("4 concurrent ingests and a 4-thread swipl reader: no lock errors, exa
   std::string stop = dir.file("stop");
   std::string swipl_out = dir.file("swipl.txt");
   pid_t reader =
-      spawn({"/usr/bin/swipl", "-q", "-p", std::string("library=") + PLACEKB_SOURCE_DIR + "/prolog",
-             "-p", std::string("foreign=") + PLACEKB_BUILD_DIR + "/lib", script, db, stop},
+      spawn({std::getenv("PLACEKB_SWIPL") ? std::getenv("PLACEKB_SWIPL") : "/usr/bin/swipl", "-q",
+             "-p", std::string("library=") + PLACEKB_SOURCE_DIR + "/prolog", "-p",
+             std::string("foreign=") + PLACEKB_BUILD_DIR + "/lib", script, db, stop},
             swipl_out);
 
   std::vector<pid_t> writers;
