@@ -9,6 +9,8 @@
 # build-fuzz/crashes/<target>/ and the script exits non-zero; keep such an input as a
 # regression case in tests/data/fuzz-regressions/<target>/.
 # Prints one line per target: executions, exec/s, coverage, new corpus size.
+# FUZZ_RUNS=N stops each target after exactly N executions instead (a long run:
+# FUZZ_RUNS=10000000 scripts/fuzz.sh 0 csv); FUZZ_MAX_LEN caps the input size (65536).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs="${1:-20}"
@@ -20,6 +22,9 @@ build="${FUZZ_BUILD:-build-fuzz}"
 cmake -S . -B "$build" -DPLACEKB_FUZZ=ON -DPLACEKB_WERROR=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ >/dev/null
 cmake --build "$build" -j "${JOBS:-2}" --target "${targets[@]/%/_fuzz}" >/dev/null
+
+limit="-max_total_time=$secs"
+[[ -z "${FUZZ_RUNS:-}" ]] || limit="-runs=$FUZZ_RUNS"
 
 status=0
 for t in "${targets[@]}"; do
@@ -36,8 +41,8 @@ for t in "${targets[@]}"; do
   log="$build/$t.fuzz.log"
   set +e
   ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" \
-    "$build/fuzz/${t}_fuzz" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
-    -max_len=65536 -print_final_stats=1 -artifact_prefix="$crashes/" "$work" >"$log" 2>&1
+    "$build/fuzz/${t}_fuzz" $limit -timeout=10 -rss_limit_mb=2048 \
+    -max_len="${FUZZ_MAX_LEN:-65536}" -print_final_stats=1 -artifact_prefix="$crashes/" "$work" >"$log" 2>&1
   rc=$?
   set -e
   execs="$(awk '/stat::number_of_executed_units/ {print $2}' "$log" | tail -n1)"
