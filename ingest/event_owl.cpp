@@ -14,10 +14,35 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "db/dynlib.h"
 #include "db/error.h"
 
 namespace placekb::ingest {
 namespace {
+
+// raptor2 is loaded on first use (db/dynlib.h): `placekb learn` and the Prolog layer
+// should not map curl, gnutls and libxslt, which come with it, to start up.
+#define PLACEKB_RAPTOR_FUNCTIONS(X)      \
+  X(raptor_free_memory)                  \
+  X(raptor_free_parser)                  \
+  X(raptor_free_uri)                     \
+  X(raptor_free_world)                   \
+  X(raptor_new_parser)                   \
+  X(raptor_new_uri)                      \
+  X(raptor_new_world_internal)           \
+  X(raptor_parser_get_locator)           \
+  X(raptor_parser_parse_chunk)           \
+  X(raptor_parser_parse_start)           \
+  X(raptor_parser_set_option)            \
+  X(raptor_parser_set_statement_handler) \
+  X(raptor_uri_as_counted_string)        \
+  X(raptor_uri_filename_to_uri_string)   \
+  X(raptor_world_open)                   \
+  X(raptor_world_set_log_handler)
+PLACEKB_DYNLIB_API(RaptorApi, "libraptor2.so.0", "reading OWL event logs", PLACEKB_RAPTOR_FUNCTIONS)
+const RaptorApi& raptor() {
+  return RaptorApi_load();
+}
 
 constexpr std::string_view kRdf = "http://www.w3.org/1999/02/22-rdf-syntax-ns#";
 constexpr std::string_view kRdfs = "http://www.w3.org/2000/01/rdf-schema#";
@@ -74,7 +99,7 @@ struct Collector {
   std::exception_ptr failure;
 
   int line() const {
-    raptor_locator* loc = parser ? raptor_parser_get_locator(parser) : nullptr;
+    raptor_locator* loc = parser ? raptor().raptor_parser_get_locator(parser) : nullptr;
     return loc ? loc->line : 0;
   }
   Subject& subject(const std::string& iri) {
@@ -93,7 +118,7 @@ std::string term_text(const raptor_term* t) {
   switch (t->type) {
     case RAPTOR_TERM_TYPE_URI: {
       size_t n = 0;
-      const unsigned char* s = raptor_uri_as_counted_string(t->value.uri, &n);
+      const unsigned char* s = raptor().raptor_uri_as_counted_string(t->value.uri, &n);
       return std::string(reinterpret_cast<const char*>(s), n);
     }
     case RAPTOR_TERM_TYPE_LITERAL:
@@ -158,13 +183,13 @@ void on_log(void* user, raptor_log_message* m) {
 }
 
 struct WorldDeleter {
-  void operator()(raptor_world* w) const { raptor_free_world(w); }
+  void operator()(raptor_world* w) const { raptor().raptor_free_world(w); }
 };
 struct ParserDeleter {
-  void operator()(raptor_parser* p) const { raptor_free_parser(p); }
+  void operator()(raptor_parser* p) const { raptor().raptor_free_parser(p); }
 };
 struct UriDeleter {
-  void operator()(raptor_uri* u) const { raptor_free_uri(u); }
+  void operator()(raptor_uri* u) const { raptor().raptor_free_uri(u); }
 };
 
 // libxml2 (under raptor2) keeps global state; OWL logs are small, so one at a time.
@@ -201,24 +226,26 @@ Episode parse_event_owl(const std::string& path, std::string_view bytes, const s
   Collector c;
   {
     std::lock_guard lock(raptor_mutex);
-    std::unique_ptr<raptor_world, WorldDeleter> world(raptor_new_world());
+    std::unique_ptr<raptor_world, WorldDeleter> world(
+        raptor().raptor_new_world_internal(RAPTOR_VERSION));
     if (!world) throw Error(Error::Kind::Internal, "raptor_new_world failed");
-    raptor_world_set_log_handler(world.get(), &c, &on_log);
-    if (raptor_world_open(world.get()) != 0)
+    raptor().raptor_world_set_log_handler(world.get(), &c, &on_log);
+    if (raptor().raptor_world_open(world.get()) != 0)
       throw Error(Error::Kind::Internal, "raptor_world_open failed");
-    std::unique_ptr<raptor_parser, ParserDeleter> parser(raptor_new_parser(world.get(), "rdfxml"));
+    std::unique_ptr<raptor_parser, ParserDeleter> parser(
+        raptor().raptor_new_parser(world.get(), "rdfxml"));
     if (!parser) throw Error(Error::Kind::Internal, "raptor2 has no rdfxml parser");
-    raptor_parser_set_option(parser.get(), RAPTOR_OPTION_NO_NET, nullptr, 1);
-    raptor_parser_set_option(parser.get(), RAPTOR_OPTION_NO_FILE, nullptr, 1);
+    raptor().raptor_parser_set_option(parser.get(), RAPTOR_OPTION_NO_NET, nullptr, 1);
+    raptor().raptor_parser_set_option(parser.get(), RAPTOR_OPTION_NO_FILE, nullptr, 1);
     c.parser = parser.get();
-    raptor_parser_set_statement_handler(parser.get(), &c, &on_statement);
+    raptor().raptor_parser_set_statement_handler(parser.get(), &c, &on_statement);
     std::error_code ec;
     auto abs = std::filesystem::absolute(path, ec);
-    unsigned char* base_str = raptor_uri_filename_to_uri_string(abs.string().c_str());
-    std::unique_ptr<raptor_uri, UriDeleter> base(raptor_new_uri(world.get(), base_str));
-    raptor_free_memory(base_str);
+    unsigned char* base_str = raptor().raptor_uri_filename_to_uri_string(abs.string().c_str());
+    std::unique_ptr<raptor_uri, UriDeleter> base(raptor().raptor_new_uri(world.get(), base_str));
+    raptor().raptor_free_memory(base_str);
     if (!base) throw Error(Error::Kind::Internal, "raptor_new_uri failed");
-    int rc = raptor_parser_parse_start(parser.get(), base.get());
+    int rc = raptor().raptor_parser_parse_start(parser.get(), base.get());
     // Fed line by line: libxml2 does not always give a line with its error, but the line
     // being fed when the first error appears is where it was found.
     int fed_line = 0;
@@ -229,13 +256,13 @@ Episode parse_event_owl(const std::string& path, std::string_view bytes, const s
       size_t nl = bytes.find('\n', pos);
       size_t end = nl == std::string_view::npos ? bytes.size() : nl + 1;
       ++fed_line;
-      rc = raptor_parser_parse_chunk(
+      rc = raptor().raptor_parser_parse_chunk(
           parser.get(), reinterpret_cast<const unsigned char*>(bytes.data() + pos), end - pos, 0);
       note_line();
       pos = end;
     }
     if (rc == 0 && !c.error) {
-      rc = raptor_parser_parse_chunk(parser.get(), nullptr, 0, 1);
+      rc = raptor().raptor_parser_parse_chunk(parser.get(), nullptr, 0, 1);
       note_line();
     }
     c.parser = nullptr;

@@ -11,11 +11,57 @@
 #include <memory>
 #include <numbers>
 
+#include "db/dynlib.h"
 #include "learner/sampling.h"
 
 namespace placekb::learner {
 
 namespace {
+
+// cairo is loaded on first use (db/dynlib.h): only a picture needs it, and it brings
+// X11, fontconfig and freetype into every process that links it.
+#define PLACEKB_CAIRO_FUNCTIONS(X)  \
+  X(cairo_arc)                      \
+  X(cairo_create)                   \
+  X(cairo_destroy)                  \
+  X(cairo_fill)                     \
+  X(cairo_get_source)               \
+  X(cairo_image_surface_create)     \
+  X(cairo_image_surface_get_data)   \
+  X(cairo_image_surface_get_stride) \
+  X(cairo_line_to)                  \
+  X(cairo_move_to)                  \
+  X(cairo_new_path)                 \
+  X(cairo_paint)                    \
+  X(cairo_pattern_set_filter)       \
+  X(cairo_rectangle)                \
+  X(cairo_restore)                  \
+  X(cairo_rotate)                   \
+  X(cairo_save)                     \
+  X(cairo_scale)                    \
+  X(cairo_select_font_face)         \
+  X(cairo_set_dash)                 \
+  X(cairo_set_font_size)            \
+  X(cairo_set_line_width)           \
+  X(cairo_set_source_rgb)           \
+  X(cairo_set_source_rgba)          \
+  X(cairo_set_source_surface)       \
+  X(cairo_show_text)                \
+  X(cairo_status)                   \
+  X(cairo_status_to_string)         \
+  X(cairo_stroke)                   \
+  X(cairo_surface_destroy)          \
+  X(cairo_surface_finish)           \
+  X(cairo_surface_flush)            \
+  X(cairo_surface_mark_dirty)       \
+  X(cairo_surface_status)           \
+  X(cairo_surface_write_to_png)     \
+  X(cairo_svg_surface_create)       \
+  X(cairo_translate)
+PLACEKB_DYNLIB_API(CairoApi, "libcairo.so.2", "drawing costmap pictures", PLACEKB_CAIRO_FUNCTIONS)
+const CairoApi& cairo() {
+  return CairoApi_load();
+}
 
 constexpr double kMargin = 30;    // px around the map
 constexpr double kLegendW = 300;  // px for the legend on the right
@@ -102,26 +148,26 @@ Layout layout(const Costmap& cm, const Grid& grid, const RenderOptions& o) {
 }
 
 void set(cairo_t* cr, Rgb c, double a = 1) {
-  cairo_set_source_rgba(cr, c.r, c.g, c.b, a);
+  cairo().cairo_set_source_rgba(cr, c.r, c.g, c.b, a);
 }
 
 void text(cairo_t* cr, double x, double y, const std::string& s, double size = 12,
           bool bold = false) {
-  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
-                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_font_size(cr, size);
-  cairo_move_to(cr, x, y);
-  cairo_show_text(cr, s.c_str());
+  cairo().cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
+                                 bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+  cairo().cairo_set_font_size(cr, size);
+  cairo().cairo_move_to(cr, x, y);
+  cairo().cairo_show_text(cr, s.c_str());
 }
 
 void draw_heat(cairo_t* cr, const Layout& l, const Grid& g) {
   if (g.cols == 0 || g.rows == 0) return;
-  auto* img = cairo_image_surface_create(CAIRO_FORMAT_RGB24, g.cols, g.rows);
-  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> guard(img,
-                                                                           cairo_surface_destroy);
-  cairo_surface_flush(img);
-  unsigned char* data = cairo_image_surface_get_data(img);
-  const int stride = cairo_image_surface_get_stride(img);
+  auto* img = cairo().cairo_image_surface_create(CAIRO_FORMAT_RGB24, g.cols, g.rows);
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> guard(
+      img, cairo().cairo_surface_destroy);
+  cairo().cairo_surface_flush(img);
+  unsigned char* data = cairo().cairo_image_surface_get_data(img);
+  const int stride = cairo().cairo_image_surface_get_stride(img);
   for (int r = 0; r < g.rows; ++r) {
     // Image row 0 is the top: grid row r (row 0 = lowest y) goes to image row rows-1-r.
     auto* line = reinterpret_cast<uint32_t*>(data + static_cast<size_t>(g.rows - 1 - r) * stride);
@@ -132,15 +178,15 @@ void draw_heat(cairo_t* cr, const Layout& l, const Grid& g) {
                 static_cast<uint32_t>(h.b * 255 + 0.5);
     }
   }
-  cairo_surface_mark_dirty(img);
-  cairo_save(cr);
-  cairo_translate(cr, l.px(g.origin_x), l.py(g.origin_y + g.rows * g.resolution));
-  cairo_scale(cr, g.resolution * l.s, g.resolution * l.s);
-  cairo_set_source_surface(cr, img, 0, 0);
-  cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_NEAREST);
-  cairo_rectangle(cr, 0, 0, g.cols, g.rows);
-  cairo_fill(cr);
-  cairo_restore(cr);
+  cairo().cairo_surface_mark_dirty(img);
+  cairo().cairo_save(cr);
+  cairo().cairo_translate(cr, l.px(g.origin_x), l.py(g.origin_y + g.rows * g.resolution));
+  cairo().cairo_scale(cr, g.resolution * l.s, g.resolution * l.s);
+  cairo().cairo_set_source_surface(cr, img, 0, 0);
+  cairo().cairo_pattern_set_filter(cairo().cairo_get_source(cr), CAIRO_FILTER_NEAREST);
+  cairo().cairo_rectangle(cr, 0, 0, g.cols, g.rows);
+  cairo().cairo_fill(cr);
+  cairo().cairo_restore(cr);
 }
 
 void draw_ellipses(cairo_t* cr, const Layout& l, const Component& c, Rgb colour) {
@@ -152,23 +198,23 @@ void draw_ellipses(cairo_t* cr, const Layout& l, const Component& c, Rgb colour)
   for (int k = 1; k <= 3; ++k) {
     const double a = k * std::sqrt(ev(1)) * l.s, b = k * std::sqrt(ev(0)) * l.s;
     if (!(a > 0) || !(b > 0)) continue;
-    cairo_save(cr);
-    cairo_translate(cr, l.px(c.mean.x()), l.py(c.mean.y()));
-    cairo_rotate(cr, angle);
-    cairo_scale(cr, a, b);
-    cairo_new_path(cr);
-    cairo_arc(cr, 0, 0, 1, 0, 2 * std::numbers::pi);
-    cairo_restore(cr);
+    cairo().cairo_save(cr);
+    cairo().cairo_translate(cr, l.px(c.mean.x()), l.py(c.mean.y()));
+    cairo().cairo_rotate(cr, angle);
+    cairo().cairo_scale(cr, a, b);
+    cairo().cairo_new_path(cr);
+    cairo().cairo_arc(cr, 0, 0, 1, 0, 2 * std::numbers::pi);
+    cairo().cairo_restore(cr);
     set(cr, colour, k == 1 ? 1.0 : k == 2 ? 0.75 : 0.5);
-    cairo_set_line_width(cr, k == 1 ? 2.0 : 1.2);
+    cairo().cairo_set_line_width(cr, k == 1 ? 2.0 : 1.2);
     const double dash[] = {5, 3};
-    cairo_set_dash(cr, dash, k == 3 ? 2 : 0, 0);
-    cairo_stroke(cr);
+    cairo().cairo_set_dash(cr, dash, k == 3 ? 2 : 0, 0);
+    cairo().cairo_stroke(cr);
   }
-  cairo_set_dash(cr, nullptr, 0, 0);
+  cairo().cairo_set_dash(cr, nullptr, 0, 0);
   set(cr, colour);
-  cairo_arc(cr, l.px(c.mean.x()), l.py(c.mean.y()), 3, 0, 2 * std::numbers::pi);
-  cairo_fill(cr);
+  cairo().cairo_arc(cr, l.px(c.mean.x()), l.py(c.mean.y()), 3, 0, 2 * std::numbers::pi);
+  cairo().cairo_fill(cr);
   set(cr, {0, 0, 0});
   text(cr, l.px(c.mean.x()) + 5, l.py(c.mean.y()) - 5, fmt::format("{}", c.index), 12, true);
 }
@@ -177,83 +223,83 @@ void arrow(cairo_t* cr, double x0, double y0, double yaw, double len) {
   // Device space: y down, so the direction's y flips.
   const double dx = std::cos(yaw), dy = -std::sin(yaw);
   const double x1 = x0 + dx * len, y1 = y0 + dy * len;
-  cairo_move_to(cr, x0, y0);
-  cairo_line_to(cr, x1, y1);
-  cairo_stroke(cr);
+  cairo().cairo_move_to(cr, x0, y0);
+  cairo().cairo_line_to(cr, x1, y1);
+  cairo().cairo_stroke(cr);
   const double h = std::max(4.0, len * 0.35), spread = 0.45;
   for (double side : {spread, -spread}) {
     const double ax = std::cos(std::atan2(dy, dx) + std::numbers::pi + side);
     const double ay = std::sin(std::atan2(dy, dx) + std::numbers::pi + side);
-    cairo_move_to(cr, x1, y1);
-    cairo_line_to(cr, x1 + ax * h, y1 + ay * h);
+    cairo().cairo_move_to(cr, x1, y1);
+    cairo().cairo_line_to(cr, x1 + ax * h, y1 + ay * h);
   }
-  cairo_stroke(cr);
+  cairo().cairo_stroke(cr);
 }
 
 void draw(cairo_t* cr, const Costmap& cm, const Grid& g, const RenderOptions& o, const Layout& l) {
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
+  cairo().cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo().cairo_paint(cr);
 
   // Map frame: a light frame around the area, the heat map, the surface outline.
-  cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
-  cairo_rectangle(cr, kMargin, kMargin, l.map_w, l.map_h);
-  cairo_fill(cr);
+  cairo().cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
+  cairo().cairo_rectangle(cr, kMargin, kMargin, l.map_w, l.map_h);
+  cairo().cairo_fill(cr);
   draw_heat(cr, l, g);
   if (cm.surface_box) {
     const auto& b = *cm.surface_box;
-    cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
-    cairo_set_line_width(cr, 2.5);
-    cairo_rectangle(cr, l.px(b.xmin), l.py(b.ymax), (b.xmax - b.xmin) * l.s,
-                    (b.ymax - b.ymin) * l.s);
-    cairo_stroke(cr);
+    cairo().cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+    cairo().cairo_set_line_width(cr, 2.5);
+    cairo().cairo_rectangle(cr, l.px(b.xmin), l.py(b.ymax), (b.xmax - b.xmin) * l.s,
+                            (b.ymax - b.ymin) * l.s);
+    cairo().cairo_stroke(cr);
   }
   for (size_t i = 0; i < cm.components.size(); ++i)
     draw_ellipses(cr, l, cm.components[i], palette(cm.components[i].index));
 
   if (!cm.components.empty() && o.samples > 0) {
     Sampler sampler(o.seed);
-    cairo_set_source_rgba(cr, 0.05, 0.2, 0.55, 0.9);
-    cairo_set_line_width(cr, 1.5);
+    cairo().cairo_set_source_rgba(cr, 0.05, 0.2, 0.55, 0.9);
+    cairo().cairo_set_line_width(cr, 1.5);
     for (int i = 0; i < o.samples; ++i) {
       const Pose p = sampler.sample(cm.components);
-      cairo_new_path(cr);
-      cairo_arc(cr, l.px(p.x), l.py(p.y), 2, 0, 2 * std::numbers::pi);
-      cairo_fill(cr);
+      cairo().cairo_new_path(cr);
+      cairo().cairo_arc(cr, l.px(p.x), l.py(p.y), 2, 0, 2 * std::numbers::pi);
+      cairo().cairo_fill(cr);
       arrow(cr, l.px(p.x), l.py(p.y), p.yaw, 0.06 * l.s);
     }
   }
 
   for (const auto& p : cm.placed) {
     const double x = l.px(p.x), y = l.py(p.y), r = 7;
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_set_line_width(cr, 3);
-    cairo_move_to(cr, x - r, y - r);
-    cairo_line_to(cr, x + r, y + r);
-    cairo_move_to(cr, x - r, y + r);
-    cairo_line_to(cr, x + r, y - r);
-    cairo_stroke(cr);
+    cairo().cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo().cairo_set_line_width(cr, 3);
+    cairo().cairo_move_to(cr, x - r, y - r);
+    cairo().cairo_line_to(cr, x + r, y + r);
+    cairo().cairo_move_to(cr, x - r, y + r);
+    cairo().cairo_line_to(cr, x + r, y - r);
+    cairo().cairo_stroke(cr);
     text(cr, x + r + 3, y + 4, p.type, 11);
   }
 
   // Axes ticks every 0.5 m along the map's lower and left edges.
-  cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
-  cairo_set_line_width(cr, 1);
+  cairo().cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+  cairo().cairo_set_line_width(cr, 1);
   for (double x = std::ceil(l.world.xmin * 2) / 2; x <= l.world.xmax; x += 0.5) {
-    cairo_move_to(cr, l.px(x), kMargin + l.map_h);
-    cairo_line_to(cr, l.px(x), kMargin + l.map_h + 5);
-    cairo_stroke(cr);
+    cairo().cairo_move_to(cr, l.px(x), kMargin + l.map_h);
+    cairo().cairo_line_to(cr, l.px(x), kMargin + l.map_h + 5);
+    cairo().cairo_stroke(cr);
     text(cr, l.px(x) - 10, kMargin + l.map_h + 17, fmt::format("{:.1f}", x), 10);
   }
   for (double y = std::ceil(l.world.ymin * 2) / 2; y <= l.world.ymax; y += 0.5) {
-    cairo_move_to(cr, kMargin - 5, l.py(y));
-    cairo_line_to(cr, kMargin, l.py(y));
-    cairo_stroke(cr);
+    cairo().cairo_move_to(cr, kMargin - 5, l.py(y));
+    cairo().cairo_line_to(cr, kMargin, l.py(y));
+    cairo().cairo_stroke(cr);
     text(cr, 2, l.py(y) + 4, fmt::format("{:.1f}", y), 10);
   }
 
   // Legend.
   double lx = kMargin * 2 + l.map_w, ly = kMargin + 6;
-  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo().cairo_set_source_rgb(cr, 0, 0, 0);
   text(cr, lx, ly, o.title.empty() ? fmt::format("{} ({})", cm.type, role_name(cm.role)) : o.title,
        15, true);
   ly += 18;
@@ -268,13 +314,13 @@ void draw(cairo_t* cr, const Costmap& cm, const Grid& g, const RenderOptions& o,
   // Colour bar.
   for (int i = 0; i < 200; ++i) {
     set(cr, heat(i / 199.0));
-    cairo_rectangle(cr, lx + i, ly, 1.2, 12);
-    cairo_fill(cr);
+    cairo().cairo_rectangle(cr, lx + i, ly, 1.2, 12);
+    cairo().cairo_fill(cr);
   }
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_set_line_width(cr, 0.8);
-  cairo_rectangle(cr, lx, ly, 200, 12);
-  cairo_stroke(cr);
+  cairo().cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo().cairo_set_line_width(cr, 0.8);
+  cairo().cairo_rectangle(cr, lx, ly, 200, 12);
+  cairo().cairo_stroke(cr);
   text(cr, lx - 3, ly + 24, "0", 10);
   text(cr, lx + 197, ly + 24, "1", 10);
   text(cr, lx, ly + 40, fmt::format("density / max, {:g} m cells", g.resolution), 10);
@@ -285,11 +331,11 @@ void draw(cairo_t* cr, const Costmap& cm, const Grid& g, const RenderOptions& o,
   }
   for (const auto& c : cm.components) {
     set(cr, palette(c.index));
-    cairo_set_line_width(cr, 2);
-    cairo_new_path(cr);
-    cairo_arc(cr, lx + 7, ly - 4, 6, 0, 2 * std::numbers::pi);
-    cairo_stroke(cr);
-    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo().cairo_set_line_width(cr, 2);
+    cairo().cairo_new_path(cr);
+    cairo().cairo_arc(cr, lx + 7, ly - 4, 6, 0, 2 * std::numbers::pi);
+    cairo().cairo_stroke(cr);
+    cairo().cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, lx + 20, ly,
          fmt::format("#{}  w {:.3f}  ({:.3f}, {:.3f})  yaw {:.2f}", c.index, c.weight, c.mean.x(),
                      c.mean.y(), c.yaw_mu),
@@ -298,35 +344,35 @@ void draw(cairo_t* cr, const Costmap& cm, const Grid& g, const RenderOptions& o,
     if (ly > l.height - 110) break;
   }
   ly += 8;
-  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo().cairo_set_source_rgb(cr, 0, 0, 0);
   text(cr, lx, ly, "ellipses: 1, 2, 3 sigma (dashed)", 10);
   ly += 15;
-  cairo_set_source_rgba(cr, 0.05, 0.2, 0.55, 0.9);
-  cairo_set_line_width(cr, 1.5);
+  cairo().cairo_set_source_rgba(cr, 0.05, 0.2, 0.55, 0.9);
+  cairo().cairo_set_line_width(cr, 1.5);
   arrow(cr, lx + 2, ly - 4, 0, 14);
-  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo().cairo_set_source_rgb(cr, 0, 0, 0);
   text(cr, lx + 22, ly, fmt::format("{} sampled poses (seed {})", o.samples, o.seed), 10);
   ly += 15;
-  cairo_set_line_width(cr, 2.5);
-  cairo_move_to(cr, lx + 2, ly - 8);
-  cairo_line_to(cr, lx + 12, ly + 1);
-  cairo_move_to(cr, lx + 2, ly + 1);
-  cairo_line_to(cr, lx + 12, ly - 8);
-  cairo_stroke(cr);
+  cairo().cairo_set_line_width(cr, 2.5);
+  cairo().cairo_move_to(cr, lx + 2, ly - 8);
+  cairo().cairo_line_to(cr, lx + 12, ly + 1);
+  cairo().cairo_move_to(cr, lx + 2, ly + 1);
+  cairo().cairo_line_to(cr, lx + 12, ly - 8);
+  cairo().cairo_stroke(cr);
   text(cr, lx + 22, ly, fmt::format("placed objects ({})", cm.placed.size()), 10);
   ly += 15;
   if (cm.surface_box) {
-    cairo_set_line_width(cr, 2.5);
-    cairo_rectangle(cr, lx + 1, ly - 9, 12, 10);
-    cairo_stroke(cr);
+    cairo().cairo_set_line_width(cr, 2.5);
+    cairo().cairo_rectangle(cr, lx + 1, ly - 9, 12, 10);
+    cairo().cairo_stroke(cr);
     text(cr, lx + 22, ly, fmt::format("{} outline", cm.surface.value_or("surface")), 10);
   }
 }
 
 void check(cairo_status_t st, const std::string& path) {
   if (st != CAIRO_STATUS_SUCCESS)
-    throw Error(Error::Kind::InvalidInput,
-                fmt::format("{}: cannot write picture: {}", path, cairo_status_to_string(st)));
+    throw Error(Error::Kind::InvalidInput, fmt::format("{}: cannot write picture: {}", path,
+                                                       cairo().cairo_status_to_string(st)));
 }
 
 }  // namespace
@@ -335,30 +381,33 @@ void render_png(const Costmap& cm, const Grid& grid, const std::string& path,
                 const RenderOptions& opts) {
   const Layout l = layout(cm, grid, opts);
   std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surf(
-      cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(l.width),
-                                 static_cast<int>(l.height)),
-      cairo_surface_destroy);
-  check(cairo_surface_status(surf.get()), path);
-  std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surf.get()), cairo_destroy);
+      cairo().cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(l.width),
+                                         static_cast<int>(l.height)),
+      cairo().cairo_surface_destroy);
+  check(cairo().cairo_surface_status(surf.get()), path);
+  std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo().cairo_create(surf.get()),
+                                                        cairo().cairo_destroy);
   draw(cr.get(), cm, grid, opts, l);
-  check(cairo_status(cr.get()), path);
-  cairo_surface_flush(surf.get());
-  check(cairo_surface_write_to_png(surf.get(), path.c_str()), path);
+  check(cairo().cairo_status(cr.get()), path);
+  cairo().cairo_surface_flush(surf.get());
+  check(cairo().cairo_surface_write_to_png(surf.get(), path.c_str()), path);
 }
 
 void render_svg(const Costmap& cm, const Grid& grid, const std::string& path,
                 const RenderOptions& opts) {
   const Layout l = layout(cm, grid, opts);
   std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surf(
-      cairo_svg_surface_create(path.c_str(), l.width, l.height), cairo_surface_destroy);
-  check(cairo_surface_status(surf.get()), path);
+      cairo().cairo_svg_surface_create(path.c_str(), l.width, l.height),
+      cairo().cairo_surface_destroy);
+  check(cairo().cairo_surface_status(surf.get()), path);
   {
-    std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surf.get()), cairo_destroy);
+    std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo().cairo_create(surf.get()),
+                                                          cairo().cairo_destroy);
     draw(cr.get(), cm, grid, opts, l);
-    check(cairo_status(cr.get()), path);
+    check(cairo().cairo_status(cr.get()), path);
   }
-  cairo_surface_finish(surf.get());
-  check(cairo_surface_status(surf.get()), path);
+  cairo().cairo_surface_finish(surf.get());
+  check(cairo().cairo_surface_status(surf.get()), path);
 }
 
 }  // namespace placekb::learner
