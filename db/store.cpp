@@ -161,17 +161,27 @@ Store Store::open(const std::string& path, const OpenOptions& opts) {
   return s;
 }
 
-Store::~Store() {
+void Store::close() {
+  cache_.clear();  // finalized before the connection closes
   if (db_) sqlite3_close_v2(db_);
+  db_ = nullptr;
+}
+
+Store::~Store() {
+  close();
 }
 
 Store::Store(Store&& o) noexcept
-    : db_(std::exchange(o.db_, nullptr)), path_(std::move(o.path_)), read_only_(o.read_only_) {}
+    : db_(std::exchange(o.db_, nullptr)),
+      path_(std::move(o.path_)),
+      read_only_(o.read_only_),
+      cache_(std::move(o.cache_)) {}
 
 Store& Store::operator=(Store&& o) noexcept {
   if (this != &o) {
-    if (db_) sqlite3_close_v2(db_);
+    close();
     db_ = std::exchange(o.db_, nullptr);
+    cache_ = std::move(o.cache_);
     path_ = std::move(o.path_);
     read_only_ = o.read_only_;
   }
@@ -181,6 +191,13 @@ Store& Store::operator=(Store&& o) noexcept {
 Statement Store::prepare(std::string_view sql) const {
   if (!db_) throw Error(Error::Kind::Permission, "store is closed");
   return Statement(db_, sql);
+}
+
+Store::Lease Store::cached(std::string_view sql) const {
+  if (!db_) throw Error(Error::Kind::Permission, "store is closed");
+  auto it = cache_.find(std::string(sql));
+  if (it == cache_.end()) it = cache_.emplace(std::string(sql), Statement(db_, sql)).first;
+  return Lease(it->second);
 }
 
 void Store::exec(std::string_view sql) const {

@@ -19,6 +19,8 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "db/error.h"
@@ -102,6 +104,12 @@ class Store {
   Store& operator=(const Store&) = delete;
 
   Statement prepare(std::string_view sql) const;
+  // A statement prepared once per connection and kept, for fixed SQL that runs many
+  // times (one insert per model). The lease resets it and clears its bindings when it
+  // goes out of scope, so a query left half-stepped holds no read transaction open. The
+  // same SQL must not be leased twice at once.
+  class Lease;
+  Lease cached(std::string_view sql) const;
   void exec(std::string_view sql) const;  // for fixed SQL without parameters only
 
   int64_t last_insert_rowid() const;
@@ -116,9 +124,29 @@ class Store {
 
  private:
   void migrate();
+  void close();
   sqlite3* db_ = nullptr;
   std::string path_;
   bool read_only_ = false;
+  // Node-based, so references handed out by cached() stay valid as it grows.
+  mutable std::unordered_map<std::string, Statement> cache_;
+};
+
+class Store::Lease {
+ public:
+  explicit Lease(Statement& s) : s_(&s) {}
+  ~Lease() {
+    if (s_) s_->reset();
+  }
+  Lease(Lease&& o) noexcept : s_(std::exchange(o.s_, nullptr)) {}
+  Lease(const Lease&) = delete;
+  Lease& operator=(const Lease&) = delete;
+  Lease& operator=(Lease&&) = delete;
+  Statement* operator->() const { return s_; }
+  Statement& operator*() const { return *s_; }
+
+ private:
+  Statement* s_;
 };
 
 // RAII transaction: BEGIN IMMEDIATE on construction (so a writer waits for the lock up

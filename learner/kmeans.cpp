@@ -36,12 +36,30 @@ double scaled_tol(const Points& X, double tol) {
   return tol * var / 2.0;
 }
 
-Eigen::MatrixX2d seed_centers(const Points& X, int k, std::mt19937_64& rng) {
+struct Partial {
+  std::vector<double> sx, sy;
+  std::vector<int64_t> count;
+  int64_t changed = 0;
+  double inertia = 0;
+};
+
+// Buffers reused by every restart and iteration of one kmeans() call. The thesis data
+// fit hundreds of k-means runs on 10-100 points each, where allocating these per
+// iteration cost more than the arithmetic.
+struct Workspace {
+  std::vector<double> closest, cumsum;
+  Partial parts[2];
+};
+
+Eigen::MatrixX2d seed_centers(const Points& X, int k, std::mt19937_64& rng, Workspace& ws) {
   const Eigen::Index n = X.rows();
   Eigen::MatrixX2d centers(k, 2);
   Eigen::Index first = static_cast<Eigen::Index>(rng() % static_cast<uint64_t>(n));
   centers.row(0) = X.row(first);
-  std::vector<double> closest(static_cast<size_t>(n)), cumsum(static_cast<size_t>(n));
+  std::vector<double>& closest = ws.closest;
+  std::vector<double>& cumsum = ws.cumsum;
+  closest.resize(static_cast<size_t>(n));
+  cumsum.resize(static_cast<size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) closest[i] = sq_dist(X, i, centers(0, 0), centers(0, 1));
   const int trials = 2 + static_cast<int>(std::log(static_cast<double>(k)));
   for (int c = 1; c < k; ++c) {
@@ -67,25 +85,21 @@ Eigen::MatrixX2d seed_centers(const Points& X, int k, std::mt19937_64& rng) {
   return centers;
 }
 
-struct Partial {
-  std::vector<double> sx, sy;
-  std::vector<int64_t> count;
-  int64_t changed = 0;
-  double inertia = 0;
-};
-
 // One fused pass: assigns every point to its nearest centre (ties to the lower index) and
 // accumulates the per-centre sums for the next centres. Returns how many labels changed.
 int64_t assign(const Points& X, const Eigen::MatrixX2d& centers, std::vector<int>& labels,
-               Eigen::MatrixX2d* sums, std::vector<int64_t>* counts, double* inertia) {
+               Eigen::MatrixX2d* sums, std::vector<int64_t>* counts, double* inertia,
+               Workspace& ws) {
   const int k = static_cast<int>(centers.rows());
-  std::vector<Partial> parts(2);
+  Partial* parts = ws.parts;
   int used = parallel_chunks(static_cast<size_t>(X.rows()), kParallelMin,
                              [&](size_t b, size_t e, int chunk) {
                                Partial& p = parts[static_cast<size_t>(chunk)];
                                p.sx.assign(k, 0);
                                p.sy.assign(k, 0);
                                p.count.assign(k, 0);
+                               p.changed = 0;
+                               p.inertia = 0;
                                for (size_t i = b; i < e; ++i) {
                                  auto ii = static_cast<Eigen::Index>(i);
                                  int best = 0;
@@ -149,15 +163,15 @@ void relocate_empty(const Points& X, const Eigen::MatrixX2d& old_centers,
   }
 }
 
-KMeansResult lloyd(const Points& X, Eigen::MatrixX2d centers, const KMeansOptions& opts,
-                   double tol) {
+KMeansResult lloyd(const Points& X, Eigen::MatrixX2d centers, const KMeansOptions& opts, double tol,
+                   Workspace& ws) {
   const int k = static_cast<int>(centers.rows());
   KMeansResult r;
   r.labels.assign(static_cast<size_t>(X.rows()), -1);
   Eigen::MatrixX2d sums;
   std::vector<int64_t> counts;
   for (int it = 0; it < opts.max_iter; ++it) {
-    int64_t changed = assign(X, centers, r.labels, &sums, &counts, nullptr);
+    int64_t changed = assign(X, centers, r.labels, &sums, &counts, nullptr, ws);
     r.n_iter = it + 1;
     if (changed == 0) {  // labels stable: the centres are already their means
       break;
@@ -172,7 +186,7 @@ KMeansResult lloyd(const Points& X, Eigen::MatrixX2d centers, const KMeansOption
     if (shift <= tol) break;
   }
   // Labels (and inertia) with respect to the final centres, as scikit-learn reports them.
-  assign(X, centers, r.labels, nullptr, nullptr, &r.inertia);
+  assign(X, centers, r.labels, nullptr, nullptr, &r.inertia, ws);
   r.centers = centers;
   return r;
 }
@@ -188,7 +202,8 @@ void check_k(const Points& X, int k) {
 Eigen::MatrixX2d kmeans_plusplus(const Points& X, int k, uint64_t seed) {
   check_k(X, k);
   std::mt19937_64 rng(seed);
-  return seed_centers(X, k, rng);
+  Workspace ws;
+  return seed_centers(X, k, rng, ws);
 }
 
 KMeansResult kmeans(const Points& X, int k, const KMeansOptions& opts) {
@@ -197,8 +212,9 @@ KMeansResult kmeans(const Points& X, int k, const KMeansOptions& opts) {
   std::mt19937_64 rng(opts.seed);
   KMeansResult best;
   best.inertia = std::numeric_limits<double>::infinity();
+  Workspace ws;
   for (int run = 0; run < std::max(1, opts.n_init); ++run) {
-    KMeansResult r = lloyd(X, seed_centers(X, k, rng), opts, tol);
+    KMeansResult r = lloyd(X, seed_centers(X, k, rng, ws), opts, tol, ws);
     if (r.inertia < best.inertia) best = std::move(r);
   }
   return best;

@@ -40,9 +40,10 @@ Model read_model_row(const db::Statement& st) {
 }
 
 void load_components(const db::Store& store, Model& m) {
-  auto st = store.prepare(
+  auto lease = store.cached(
       "SELECT idx, weight, mean_x, mean_y, cov_xx, cov_xy, cov_yy, yaw_mu, yaw_kappa, yaw_var, n "
       "FROM model_components WHERE model_pk = ? ORDER BY idx");
+  db::Statement& st = *lease;
   st.bind(1, m.pk);
   while (st.step()) {
     Component c;
@@ -107,50 +108,50 @@ std::vector<Key> stored_keys(const db::Store& store) {
 }
 
 void delete_model(const db::Store& store, const Key& key, const std::string& type, Role role) {
-  auto st = store.prepare(
+  auto st = store.cached(
       "DELETE FROM models WHERE kitchen=? AND human=? AND context=? AND table_name=? AND type=? "
       "AND role=?");
-  st.bind_all(key.kitchen, key.human, key.context, key.table, type, std::string(role_name(role)));
-  st.run();
+  st->bind_all(key.kitchen, key.human, key.context, key.table, type, std::string(role_name(role)));
+  st->run();
 }
 
 void save_model(const db::Store& store, Model& m) {
   delete_model(store, m.key, m.type, m.role);
-  auto ins = store.prepare(
+  auto ins = store.cached(
       "INSERT INTO models(kitchen, human, context, table_name, type, role, frame, surface, "
       "criterion, n, k, score, bic, log_likelihood, fingerprint, symbolic_location) "
       "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-  ins.bind_all(m.key.kitchen, m.key.human, m.key.context, m.key.table, m.type,
-               std::string(role_name(m.role)), m.frame, m.surface, m.criterion,
-               static_cast<int64_t>(m.n), static_cast<int64_t>(m.components.size()), m.score, m.bic,
-               m.log_likelihood, m.fingerprint, m.symbolic_location);
-  ins.run();
+  ins->bind_all(m.key.kitchen, m.key.human, m.key.context, m.key.table, m.type,
+                std::string(role_name(m.role)), m.frame, m.surface, m.criterion,
+                static_cast<int64_t>(m.n), static_cast<int64_t>(m.components.size()), m.score,
+                m.bic, m.log_likelihood, m.fingerprint, m.symbolic_location);
+  ins->run();
   m.pk = store.last_insert_rowid();
-  auto comp = store.prepare(
+  auto comp = store.cached(
       "INSERT INTO model_components(model_pk, idx, weight, mean_x, mean_y, cov_xx, cov_xy, "
       "cov_yy, yaw_mu, yaw_kappa, yaw_var, n) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
   for (const auto& c : m.components) {
-    comp.bind_all(m.pk, static_cast<int64_t>(c.index), c.weight, c.mean.x(), c.mean.y(),
-                  c.cov(0, 0), c.cov(0, 1), c.cov(1, 1), c.yaw_mu, c.yaw_kappa, c.yaw_var,
-                  static_cast<int64_t>(c.n));
-    comp.run();
+    comp->bind_all(m.pk, static_cast<int64_t>(c.index), c.weight, c.mean.x(), c.mean.y(),
+                   c.cov(0, 0), c.cov(0, 1), c.cov(1, 1), c.yaw_mu, c.yaw_kappa, c.yaw_var,
+                   static_cast<int64_t>(c.n));
+    comp->run();
   }
 }
 
 void replace_relations(const db::Store& store, const Key& key,
                        const std::vector<Relation>& relations) {
-  auto del = store.prepare(
+  auto del = store.cached(
       "DELETE FROM model_relations WHERE kitchen=? AND human=? AND context=? AND table_name=?");
-  del.bind_all(key.kitchen, key.human, key.context, key.table);
-  del.run();
-  auto ins = store.prepare(
+  del->bind_all(key.kitchen, key.human, key.context, key.table);
+  del->run();
+  auto ins = store.cached(
       "INSERT INTO model_relations(kitchen, human, context, table_name, type_a, comp_a, type_b, "
       "comp_b, distance) VALUES (?,?,?,?,?,?,?,?,?)");
   for (const auto& r : relations) {
-    ins.bind_all(key.kitchen, key.human, key.context, key.table, r.type_a,
-                 static_cast<int64_t>(r.comp_a), r.type_b, static_cast<int64_t>(r.comp_b),
-                 r.distance);
-    ins.run();
+    ins->bind_all(key.kitchen, key.human, key.context, key.table, r.type_a,
+                  static_cast<int64_t>(r.comp_a), r.type_b, static_cast<int64_t>(r.comp_b),
+                  r.distance);
+    ins->run();
   }
 }
 
