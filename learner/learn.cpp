@@ -86,34 +86,65 @@ std::string fingerprint(const Input& in, const LearnOptions& o) {
   return fnv1a_hex(s);
 }
 
+// One complete placement as learning sees it. The rows are read straight from the
+// placements table with only these columns: list_placements builds a 600-byte Placement
+// with a dozen strings per row, which was a third of `learn` on the thesis CSV.
+struct Sample {
+  std::optional<std::string> loc[2];  // [0] storage (from), [1] destination (to)
+  std::optional<Row> map[2], surface[2];
+};
+
+std::optional<Row> read_row(const db::Statement& q, int first) {
+  if (q.is_null(first) || q.is_null(first + 1) || q.is_null(first + 2)) return std::nullopt;
+  return Row{q.real(first), q.real(first + 1), q.real(first + 2)};
+}
+
 // Collects the model inputs of every qualifying (key, type, role).
-std::vector<Input> collect(const std::vector<reasoner::Placement>& ps, const LearnOptions& o) {
-  std::map<TypeKey, std::vector<const reasoner::Placement*>> groups;
+std::vector<Input> collect(const db::Store& store, const LearnOptions& o) {
+  // The order is that of placements_by_key, so no sort, and byte-wise like std::string's,
+  // so models come out in the same order as a std::map over (key, type) would give.
+  auto q = store.prepare(
+      "SELECT kitchen, human, context, table_name, type, from_location, to_location, "
+      "from_x, from_y, from_yaw, to_x, to_y, to_yaw, from_sx, from_sy, from_syaw, "
+      "to_sx, to_sy, to_syaw FROM placements WHERE complete = 1 "
+      "ORDER BY kitchen, human, context, table_name, type");
+  std::vector<std::pair<TypeKey, std::vector<Sample>>> groups;
   std::map<std::pair<std::string, std::string>, std::map<std::string, int>> storage_counts;
-  for (const auto& p : ps) {
-    if (!p.complete) continue;
-    groups[{Key{p.kitchen, p.human, p.context, p.table}, p.type}].push_back(&p);
-    if (p.from_location) ++storage_counts[{p.kitchen, p.type}][*p.from_location];
+  while (q.step()) {
+    bool same = !groups.empty();
+    if (same) {
+      const auto& [k, t] = groups.back().first;
+      same = q.text_view(0) == k.kitchen && q.text_view(1) == k.human &&
+             q.text_view(2) == k.context && q.text_view(3) == k.table && q.text_view(4) == t;
+    }
+    if (!same) groups.push_back({{Key{q.text(0), q.text(1), q.text(2), q.text(3)}, q.text(4)}, {}});
+    Sample smp;
+    smp.loc[0] = q.opt_text(5);
+    smp.loc[1] = q.opt_text(6);
+    smp.map[0] = read_row(q, 7);
+    smp.map[1] = read_row(q, 10);
+    smp.surface[0] = read_row(q, 13);
+    smp.surface[1] = read_row(q, 16);
+    const TypeKey& tk = groups.back().first;
+    if (smp.loc[0]) ++storage_counts[{tk.first.kitchen, tk.second}][*smp.loc[0]];
+    groups.back().second.push_back(std::move(smp));
   }
   std::vector<Input> out;
   for (const auto& [tk, rows] : groups) {
     for (Role role : {Role::Storage, Role::Destination}) {
-      const bool st = role == Role::Storage;
+      const int r = role == Role::Storage ? 0 : 1;
       std::map<std::string, int> here;
-      for (const auto* p : rows) {
-        const auto& loc = st ? p->from_location : p->to_location;
-        if (loc) ++here[*loc];
+      for (const Sample& p : rows) {
+        if (p.loc[r]) ++here[*p.loc[r]];
       }
       Input in{tk.first, tk.second, role, {}, std::nullopt, std::nullopt};
-      in.symbolic = st ? mode(storage_counts[{tk.first.kitchen, tk.second}]) : mode(here);
+      in.symbolic = r == 0 ? mode(storage_counts[{tk.first.kitchen, tk.second}]) : mode(here);
       if (o.frame == "surface") in.surface = mode(here);
-      for (const auto* p : rows) {
-        const auto& pose =
-            o.frame == "map" ? (st ? p->from : p->to) : (st ? p->from_surface : p->to_surface);
-        const auto& loc = st ? p->from_location : p->to_location;
+      for (const Sample& p : rows) {
+        const auto& pose = o.frame == "map" ? p.map[r] : p.surface[r];
         if (!pose) continue;
-        if (o.frame == "surface" && loc != in.surface) continue;
-        in.rows.push_back({pose->x, pose->y, pose->yaw});
+        if (o.frame == "surface" && p.loc[r] != in.surface) continue;
+        in.rows.push_back(*pose);
       }
       if (static_cast<int>(in.rows.size()) < o.min_samples) continue;
       std::sort(in.rows.begin(), in.rows.end());
@@ -223,9 +254,7 @@ std::vector<Relation> compute_relations(const Key& key, const std::vector<Model>
 LearnReport learn(const db::Store& store, const LearnOptions& o) {
   check_options(o);
   reasoner::refresh_placements(store);
-  reasoner::PlacementFilter filter;
-  filter.complete_only = true;
-  const std::vector<Input> inputs = collect(reasoner::list_placements(store, filter), o);
+  const std::vector<Input> inputs = collect(store, o);
 
   std::map<std::tuple<Key, std::string, Role>, Model> stored;
   for (Model& m : load_models(store))
