@@ -3,11 +3,15 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
 #include <map>
 #include <set>
+#include <thread>
 #include <tuple>
 
 #include "learner/gmm.h"
+#include "learner/parallel.h"
 #include "learner/silhouette.h"
 #include "learner/vonmises.h"
 #include "reasoner/placements.h"
@@ -15,6 +19,10 @@
 namespace placekb::learner {
 
 namespace {
+
+// Inputs below this many samples fit with single-threaded loops (see parallel.h), so
+// several of them can be fitted at once instead.
+constexpr size_t kSmallModel = 2'000;
 
 struct Row {
   double x, y, yaw;
@@ -263,38 +271,63 @@ LearnReport learn(const db::Store& store, const LearnOptions& o) {
   LearnReport report;
   // Fit first, write afterwards: the write lock is held only for the writes.
   std::vector<std::pair<Model, bool>> results;  // model, refit
+  std::vector<size_t> jobs;                     // indices into inputs/results to fit
+  std::vector<std::string> fingerprints;
   std::set<std::tuple<Key, std::string, Role>> kept;
   std::set<Key> keys;
-  for (const Input& in : inputs) {
+  bool small = true;  // every input small enough that its own loops stay single-threaded
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const Input& in = inputs[i];
     auto id = std::tuple{in.key, in.type, in.role};
     kept.insert(id);
     keys.insert(in.key);
-    const std::string fp = fingerprint(in, o);
+    fingerprints.push_back(fingerprint(in, o));
     auto it = stored.find(id);
-    Model m;
-    bool refit = o.force || it == stored.end() || it->second.fingerprint != fp;
-    if (!refit) {
-      m = it->second;
-    } else {
-      Points X(static_cast<Eigen::Index>(in.rows.size()), 2);
-      std::vector<double> yaws(in.rows.size());
-      for (size_t i = 0; i < in.rows.size(); ++i) {
-        X(static_cast<Eigen::Index>(i), 0) = in.rows[i].x;
-        X(static_cast<Eigen::Index>(i), 1) = in.rows[i].y;
-        yaws[i] = in.rows[i].yaw;
+    bool refit = o.force || it == stored.end() || it->second.fingerprint != fingerprints.back();
+    results.emplace_back(refit ? Model{} : it->second, refit);
+    if (refit) jobs.push_back(i);
+    small = small && in.rows.size() < kSmallModel;
+  }
+  // Models are independent and each is seeded by o.seed alone, so fitting them on both
+  // cores gives the same models as one after the other.
+  std::vector<std::exception_ptr> errors(jobs.size());
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t j; (j = next.fetch_add(1)) < jobs.size();) {
+      try {
+        const Input& in = inputs[jobs[j]];
+        Points X(static_cast<Eigen::Index>(in.rows.size()), 2);
+        std::vector<double> yaws(in.rows.size());
+        for (size_t i = 0; i < in.rows.size(); ++i) {
+          X(static_cast<Eigen::Index>(i), 0) = in.rows[i].x;
+          X(static_cast<Eigen::Index>(i), 1) = in.rows[i].y;
+          yaws[i] = in.rows[i].yaw;
+        }
+        Model m = fit_model(X, yaws, o, in.role == Role::Storage ? o.storage_components : 0);
+        m.key = in.key;
+        m.type = in.type;
+        m.role = in.role;
+        m.frame = o.frame;
+        m.surface = in.surface;
+        m.fingerprint = fingerprints[jobs[j]];
+        m.symbolic_location = in.symbolic;
+        results[jobs[j]].first = std::move(m);
+      } catch (...) {
+        errors[j] = std::current_exception();
       }
-      m = fit_model(X, yaws, o, in.role == Role::Storage ? o.storage_components : 0);
-      m.key = in.key;
-      m.type = in.type;
-      m.role = in.role;
-      m.frame = o.frame;
-      m.surface = in.surface;
-      m.fingerprint = fp;
-      m.symbolic_location = in.symbolic;
     }
+  };
+  {
+    std::vector<std::jthread> helpers;
+    if (small && jobs.size() > 1)
+      for (int t = 1; t < learner_threads(); ++t) helpers.emplace_back(worker);
+    worker();
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  for (const auto& [m, refit] : results) {
     (refit ? report.refit : report.reused)++;
     report.models.push_back(summarise(m, refit));
-    results.emplace_back(std::move(m), refit);
   }
   db::Transaction tx(store);
   std::map<Key, std::vector<Model>> destinations;
