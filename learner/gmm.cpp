@@ -28,31 +28,6 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 #define PLACEKB_SIMD_CLONES
 #endif
 
-// Responsibilities, component-major: column c holds every sample's responsibility for
-// component c, so the M-step's sums are contiguous reductions. Not zero-initialised: the
-// E-step writes every entry.
-// The storage is a per-thread workspace kept between fits (it only grows): on VMs the
-// first-touch page faults of a fresh n x k buffer cost about as much as an E-step.
-struct Resp {
-  size_t n = 0, k = 0;
-  double* data = nullptr;
-  Resp(size_t n_, size_t k_) : n(n_), k(k_), data(workspace(n_ * k_)) {}
-  double* col(size_t c) { return data + c * n; }
-  const double* col(size_t c) const { return data + c * n; }
-
- private:
-  static double* workspace(size_t count) {
-    thread_local std::unique_ptr<double[]> buf;
-    thread_local size_t cap = 0;
-    if (count > cap) {
-      buf.reset();
-      buf.reset(new double[count]);
-      cap = count;
-    }
-    return buf.get();
-  }
-};
-
 // The per-component constants the E-step needs, flattened for the inner loop.
 struct Term {
   double mx, my, u00, u01, u11, offset;  // offset = ln w + ln det U - ln(2 pi)
@@ -124,41 +99,39 @@ void e_block(const double* xs, const double* ys, size_t m, const Term* t, size_t
   }
 }
 
-// Responsibility-weighted sums over [0, n): pass 0 gives sum w, sum w a, sum w b; pass 1
-// gives sum w (a-ca)^2, sum w (a-ca)(b-cb), sum w (b-cb)^2. Eight lanes let the loop
-// vectorise without reassociation flags; the order is fixed, so results are deterministic.
+// Responsibility-weighted moments of one block about a shift (cx, cy): sum w, sum w dx,
+// sum w dy, sum w dx^2, sum w dx dy, sum w dy^2 with d = x - c and w = l * inv (the
+// block's unnormalised densities times 1 / their sample sums). Eight lanes let the loop
+// vectorise without reassociation flags; the order is fixed, so results are
+// deterministic.
 PLACEKB_SIMD_CLONES
-void weighted_sums(int pass, const double* w, const double* a, const double* b, double ca,
-                   double cb, size_t n, double out[3]) {
+void block_moments(const double* l, const double* inv, const double* xs, const double* ys,
+                   double cx, double cy, size_t m, double out[6]) {
   constexpr size_t L = 8;
-  double s0[L] = {}, s1[L] = {}, s2[L] = {};
-  size_t i = 0;
-  if (pass == 0) {
-    for (; i + L <= n; i += L) {
-      for (size_t l = 0; l < L; ++l) {
-        double ww = w[i + l];
-        s0[l] += ww;
-        s1[l] += ww * a[i + l];
-        s2[l] += ww * b[i + l];
-      }
-    }
-    for (; i < n; ++i) s0[0] += w[i], s1[0] += w[i] * a[i], s2[0] += w[i] * b[i];
-  } else {
-    for (; i + L <= n; i += L) {
-      for (size_t l = 0; l < L; ++l) {
-        double ww = w[i + l], da = a[i + l] - ca, db = b[i + l] - cb;
-        s0[l] += ww * da * da;
-        s1[l] += ww * da * db;
-        s2[l] += ww * db * db;
-      }
-    }
-    for (; i < n; ++i) {
-      double da = a[i] - ca, db = b[i] - cb;
-      s0[0] += w[i] * da * da, s1[0] += w[i] * da * db, s2[0] += w[i] * db * db;
+  double s[6][L] = {};
+  size_t j = 0;
+  for (; j + L <= m; j += L) {
+    for (size_t q = 0; q < L; ++q) {
+      double w = l[j + q] * inv[j + q], dx = xs[j + q] - cx, dy = ys[j + q] - cy;
+      double wx = w * dx, wy = w * dy;
+      s[0][q] += w;
+      s[1][q] += wx;
+      s[2][q] += wy;
+      s[3][q] += wx * dx;
+      s[4][q] += wx * dy;
+      s[5][q] += wy * dy;
     }
   }
-  out[0] = out[1] = out[2] = 0;
-  for (size_t l = 0; l < L; ++l) out[0] += s0[l], out[1] += s1[l], out[2] += s2[l];
+  for (; j < m; ++j) {
+    double w = l[j] * inv[j], dx = xs[j] - cx, dy = ys[j] - cy;
+    s[0][0] += w, s[1][0] += w * dx, s[2][0] += w * dy;
+    s[3][0] += w * dx * dx, s[4][0] += w * dx * dy, s[5][0] += w * dy * dy;
+  }
+  for (int t = 0; t < 6; ++t) {
+    double v = 0;
+    for (size_t q = 0; q < L; ++q) v += s[t][q];
+    out[t] += v;
+  }
 }
 
 // Cholesky factor of the precision from a covariance, without forming an inverse:
@@ -174,46 +147,35 @@ void set_precision(Gaussian& g) {
   g.log_det_prec_chol = std::log(g.prec_chol(0, 0)) + std::log(g.prec_chol(1, 1));
 }
 
-// scikit-learn's _estimate_gaussian_parameters for full covariances: nk = sum of
-// responsibilities + 10 eps, means, covariances about the new means + reg_covar on the
-// diagonal. Two passes over the data, each split over the threads.
-std::vector<double> estimate_parameters(const Points& X, const Resp& resp, double reg_covar,
-                                        GaussianMixture& m) {
-  const size_t n = resp.n, kk = resp.k;
-  const double *xs = X.col(0).data(), *ys = X.col(1).data();
-  std::vector<std::array<double, 3>> acc(2 * kk);
-  std::vector<double> nk(kk, 10 * kEps);
-  m.components.assign(kk, Gaussian{});
-  for (int pass = 0; pass < 2; ++pass) {
-    int used = parallel_chunks(n, kParallelMin, [&](size_t b, size_t e, int chunk) {
-      for (size_t c = 0; c < kk; ++c) {
-        const Eigen::Vector2d& mu = m.components[c].mean;
-        weighted_sums(pass, resp.col(c) + b, xs + b, ys + b, mu.x(), mu.y(), e - b,
-                      acc[static_cast<size_t>(chunk) * kk + c].data());
-      }
-    });
-    for (size_t c = 0; c < kk; ++c) {
-      std::array<double, 3> s{0, 0, 0};
-      for (int t = 0; t < used; ++t)
-        for (int j = 0; j < 3; ++j) s[j] += acc[static_cast<size_t>(t) * kk + c][j];
-      Gaussian& g = m.components[c];
-      if (pass == 0) {
-        nk[c] += s[0];
-        g.mean = {s[1] / nk[c], s[2] / nk[c]};
-      } else {
-        g.cov << s[0] / nk[c] + reg_covar, s[1] / nk[c], s[1] / nk[c], s[2] / nk[c] + reg_covar;
-      }
-    }
-  }
-  return nk;
-}
+// One E-step's sufficient statistics for component c, about the shift c = the
+// component's current mean (see block_moments).
+using Moments = std::array<double, 6>;
 
-// _m_step: new parameters from the responsibilities; weights normalised by sum(nk).
-void m_step(const Points& X, const Resp& resp, double reg_covar, GaussianMixture& m) {
-  std::vector<double> nk = estimate_parameters(X, resp, reg_covar, m);
+// scikit-learn's _m_step (_estimate_gaussian_parameters for full covariances, then
+// weights normalised by sum(nk)) from the moments: nk = sum r + 10 eps, means =
+// sum r x / nk, covariances about the new means + reg_covar on the diagonal. With
+// S1 = sum r (x - c), S2 = sum r (x - c)(x - c)^T and d = mean - c, the centred sum is
+// S2 - d S1^T - S1 d^T + (sum r) d d^T exactly; c is the previous mean, so d is small
+// and nothing cancels. This lets one pass over the data serve both steps.
+void m_step(const std::vector<Moments>& mom, double reg_covar, GaussianMixture& m) {
+  const size_t kk = mom.size();
+  std::vector<double> nk(kk);
   double total = 0;
-  for (double v : nk) total += v;
-  for (size_t c = 0; c < nk.size(); ++c) {
+  for (size_t c = 0; c < kk; ++c) {
+    const Moments& t = mom[c];
+    Gaussian& g = m.components[c];
+    nk[c] = t[0] + 10 * kEps;
+    const double cx = g.mean.x(), cy = g.mean.y();
+    const double mx = (t[1] + cx * t[0]) / nk[c], my = (t[2] + cy * t[0]) / nk[c];
+    const double dx = mx - cx, dy = my - cy;
+    const double sxx = t[3] - 2 * dx * t[1] + t[0] * dx * dx;
+    const double sxy = t[4] - dx * t[2] - dy * t[1] + t[0] * dx * dy;
+    const double syy = t[5] - 2 * dy * t[2] + t[0] * dy * dy;
+    g.mean = {mx, my};
+    g.cov << sxx / nk[c] + reg_covar, sxy / nk[c], sxy / nk[c], syy / nk[c] + reg_covar;
+    total += nk[c];
+  }
+  for (size_t c = 0; c < kk; ++c) {
     m.components[c].weight = nk[c] / total;
     set_precision(m.components[c]);
   }
@@ -257,14 +219,23 @@ GaussianMixture initialize(const Points& X, std::span<const int> labels, int k, 
   return m;
 }
 
-// _e_step: responsibilities into resp; returns the mean log-likelihood (log_prob_norm).
-double e_step(const Points& X, const GaussianMixture& m, Resp& resp) {
-  const size_t n = resp.n, kk = resp.k;
+// _e_step, fused with what the next M-step and the final prediction need: returns the
+// mean log-likelihood (log_prob_norm) and, when asked, each component's moments about
+// its current mean (mom) and each sample's component of maximum posterior (labels). The
+// n x k responsibility matrix is never stored: each block's responsibilities are used
+// while they sit in L1.
+double e_pass(const Points& X, const GaussianMixture& m, std::vector<Moments>* mom,
+              std::vector<int>* labels) {
+  const size_t n = static_cast<size_t>(X.rows()), kk = m.components.size();
   const std::vector<Term> t = terms(m);
   const double *xs = X.col(0).data(), *ys = X.col(1).data();
+  if (labels) labels->assign(n, 0);
   double part[2] = {0, 0};
+  std::vector<Moments> acc[2];
   parallel_chunks(n, kParallelMin, [&](size_t b, size_t e, int chunk) {
     std::vector<double> lp(kk * kBlock), mx(kBlock), sum(kBlock);
+    std::vector<Moments>& a = acc[chunk];
+    a.assign(kk, Moments{});
     double s = 0;
     for (size_t b0 = b; b0 < e; b0 += kBlock) {
       const size_t len = std::min(kBlock, e - b0);
@@ -273,14 +244,30 @@ double e_step(const Points& X, const GaussianMixture& m, Resp& resp) {
         s += mx[j] + std::log(sum[j]);
         sum[j] = 1.0 / sum[j];
       }
-      for (size_t c = 0; c < kk; ++c) {
-        double* out = resp.col(c) + b0;
-        const double* l = lp.data() + c * kBlock;
-        for (size_t j = 0; j < len; ++j) out[j] = l[j] * sum[j];
+      if (mom) {
+        for (size_t c = 0; c < kk; ++c)
+          block_moments(lp.data() + c * kBlock, sum.data(), xs + b0, ys + b0, t[c].mx, t[c].my, len,
+                        a[c].data());
+      }
+      if (labels) {
+        // The first maximum, as numpy's argmax over the responsibilities.
+        for (size_t j = 0; j < len; ++j) {
+          int best = 0;
+          for (size_t c = 1; c < kk; ++c)
+            if (lp[c * kBlock + j] > lp[static_cast<size_t>(best) * kBlock + j])
+              best = static_cast<int>(c);
+          (*labels)[b0 + j] = best;
+        }
       }
     }
     part[chunk] = s;
   });
+  if (mom) {
+    mom->assign(kk, Moments{});
+    for (int chunk = 0; chunk < 2; ++chunk)
+      for (size_t c = 0; c < acc[chunk].size(); ++c)
+        for (int q = 0; q < 6; ++q) (*mom)[c][q] += acc[chunk][c][q];
+  }
   return (part[0] + part[1]) / static_cast<double>(n);
 }
 
@@ -296,35 +283,20 @@ void check_input(const Points& X, int k) {
         fmt::format("a Gaussian mixture needs 1 <= k <= n, got k = {} for n = {}", k, X.rows()));
 }
 
-std::vector<int> argmax_rows(const Resp& resp) {
-  std::vector<int> labels(resp.n, 0);
-  std::vector<double> best(resp.col(0), resp.col(0) + resp.n);
-  for (size_t c = 1; c < resp.k; ++c) {
-    const double* r = resp.col(c);
-    for (size_t i = 0; i < resp.n; ++i) {
-      if (r[i] > best[i]) {
-        best[i] = r[i];
-        labels[i] = static_cast<int>(c);
-      }
-    }
-  }
-  return labels;
-}
-
 }  // namespace
 
 GmmFit fit_gmm(const Points& X, std::span<const int> init_labels, int k, const GmmOptions& opts) {
   check_input(X, k);
   if (init_labels.size() != static_cast<size_t>(X.rows()))
     throw Error(Error::Kind::InvalidArgument, "initial labels and points differ in number");
-  Resp resp(static_cast<size_t>(X.rows()), static_cast<size_t>(k));
   GmmFit fit;
   fit.mixture = initialize(X, init_labels, k, opts.reg_covar);
+  std::vector<Moments> mom;
   double lower_bound = -std::numeric_limits<double>::infinity();
   for (int it = 1; it <= opts.max_iter; ++it) {
     double prev = lower_bound;
-    double log_prob_norm = e_step(X, fit.mixture, resp);
-    m_step(X, resp, opts.reg_covar, fit.mixture);
+    double log_prob_norm = e_pass(X, fit.mixture, &mom, nullptr);
+    m_step(mom, opts.reg_covar, fit.mixture);
     lower_bound = compute_lower_bound(log_prob_norm);
     fit.n_iter = it;
     if (std::abs(lower_bound - prev) < opts.tol) {
@@ -333,8 +305,7 @@ GmmFit fit_gmm(const Points& X, std::span<const int> init_labels, int k, const G
     }
   }
   fit.lower_bound = lower_bound;
-  fit.mean_log_likelihood = e_step(X, fit.mixture, resp);
-  fit.labels = argmax_rows(resp);
+  fit.mean_log_likelihood = e_pass(X, fit.mixture, nullptr, &fit.labels);
   return fit;
 }
 
@@ -348,8 +319,7 @@ GmmFit fit_gmm(const Points& X, int k, const GmmOptions& opts) {
 }
 
 double mean_log_likelihood(const GaussianMixture& m, const Points& X) {
-  Resp resp(static_cast<size_t>(X.rows()), m.components.size());
-  return e_step(X, m, resp);
+  return e_pass(X, m, nullptr, nullptr);
 }
 
 double log_density(const GaussianMixture& m, const Eigen::Vector2d& x) {
@@ -359,9 +329,9 @@ double log_density(const GaussianMixture& m, const Eigen::Vector2d& x) {
 }
 
 std::vector<int> predict(const GaussianMixture& m, const Points& X) {
-  Resp resp(static_cast<size_t>(X.rows()), m.components.size());
-  e_step(X, m, resp);
-  return argmax_rows(resp);
+  std::vector<int> labels;
+  e_pass(X, m, nullptr, &labels);
+  return labels;
 }
 
 int gmm_parameter_count(int k) {
