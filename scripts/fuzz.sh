@@ -10,7 +10,8 @@
 # regression case in tests/data/fuzz-regressions/<target>/.
 # Prints one line per target: executions, exec/s, coverage, new corpus size.
 # FUZZ_RUNS=N stops each target after exactly N executions instead (a long run:
-# FUZZ_RUNS=10000000 scripts/fuzz.sh 0 csv); FUZZ_MAX_LEN caps the input size (65536).
+# FUZZ_RUNS=10000000 scripts/fuzz.sh 0 csv); FUZZ_MAX_LEN caps the input size (65536);
+# FUZZ_TIMEOUT is the per-input limit in wall seconds (10).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs="${1:-20}"
@@ -41,7 +42,7 @@ for t in "${targets[@]}"; do
   log="$build/$t.fuzz.log"
   set +e
   ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" \
-    "$build/fuzz/${t}_fuzz" $limit -timeout=10 -rss_limit_mb=2048 \
+    "$build/fuzz/${t}_fuzz" $limit -timeout="${FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 \
     -max_len="${FUZZ_MAX_LEN:-65536}" -print_final_stats=1 -artifact_prefix="$crashes/" "$work" >"$log" 2>&1
   rc=$?
   set -e
