@@ -29,12 +29,14 @@ test-asan: deps
 	  ctest --output-on-failure -j $(JOBS)
 
 # libFuzzer targets (clang, build-fuzz): `make fuzz FUZZ_SECONDS=600` runs each parser's
-# target for that long; fuzz-smoke runs each for 20 s (scripts/fuzz.sh). CI runs neither yet.
+# target for that long; fuzz-smoke runs each for 20 s (scripts/fuzz.sh), as CI does.
 FUZZ_SECONDS ?= 300
 fuzz:
+	@bash scripts/install-deps.sh fuzz
 	@bash scripts/fuzz.sh $(FUZZ_SECONDS)
 
 fuzz-smoke:
+	@bash scripts/install-deps.sh fuzz
 	@bash scripts/fuzz.sh 20
 
 demo: build

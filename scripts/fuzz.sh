@@ -4,7 +4,8 @@
 # Configures and builds build-fuzz with clang (-DPLACEKB_FUZZ=ON; ASan + UBSan +
 # coverage on the parser libraries, see fuzz/CMakeLists.txt), then runs every target
 # (event_json rawdata event_owl csv, or the ones named), one process each, on a scratch copy of
-# its seed corpus fuzz/corpus/<target>/ (the repository's corpus is not modified; set
+# its seed corpus fuzz/corpus/<target>/ plus, when present, the real logs and CSV in
+# ../shared/data (the repository's corpus is not modified; set
 # FUZZ_KEEP_CORPUS=1 to merge new inputs back). Crashes are written to
 # build-fuzz/crashes/<target>/ and the script exits non-zero; keep such an input as a
 # regression case in tests/data/fuzz-regressions/<target>/.
@@ -34,6 +35,15 @@ for t in "${targets[@]}"; do
   rm -rf "$work"
   mkdir -p "$work" "$crashes"
   cp -r "fuzz/corpus/$t/." "$work/"
+  # The real inputs in ../shared/data join the scratch corpus when present (they are
+  # never copied into the repository).
+  shared="${PLACEKB_SHARED_DATA:-../shared/data}"
+  if [[ $t == event_owl ]] && compgen -G "$shared/robcog/*.owl" >/dev/null; then
+    cp "$shared"/robcog/*.owl "$work/"
+  fi
+  if [[ $t == csv && -f "$shared/thesis_placements.csv" ]]; then
+    cp "$shared/thesis_placements.csv" "$work/"
+  fi
   # Regression inputs run first: a fixed crash must stay fixed.
   if compgen -G "tests/data/fuzz-regressions/$t/*" >/dev/null; then
     "$build/fuzz/${t}_fuzz" -runs=0 tests/data/fuzz-regressions/"$t"/* >"$build/$t.regress.log" 2>&1 ||

@@ -19,6 +19,10 @@ PACKAGES=(
   python3 python3-sklearn python3-numpy
   libbenchmark-dev
 )
+# `install-deps.sh fuzz` adds clang and its libFuzzer/sanitizer runtime for make fuzz.
+if [[ "${1:-}" == fuzz ]]; then
+  PACKAGES+=(clang libclang-rt-14-dev)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
