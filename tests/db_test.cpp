@@ -5,6 +5,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "db/poses.h"
 #include "db/store.h"
@@ -132,4 +134,48 @@ TEST_CASE("pose writer rejects samples that go back in time") {
   w.flush();
   PoseReader r(s);
   CHECK(r.at(e, 2.0)->x == 5);
+}
+
+TEST_CASE("a cached statement is prepared once and reset when its lease ends") {
+  auto path = temp_db("cached");
+  auto s = Store::open(path);
+  add_entity(s);
+  s.exec("INSERT INTO entities(episode_id, name, class) VALUES (1, 'Cup_2', 'Cup')");
+  const char* sql = "SELECT name FROM entities WHERE class = ? ORDER BY name";
+  sqlite3_stmt* raw = nullptr;
+  {
+    auto q = s.cached(sql);
+    q->bind(1, "Cup");
+    REQUIRE(q->step());
+    CHECK(q->text(0) == "Cup_1");
+    raw = sqlite3_next_stmt(s.handle(), nullptr);
+    // Left half-stepped on purpose: the lease must reset it.
+    CHECK(sqlite3_stmt_busy(raw));
+  }
+  CHECK_FALSE(sqlite3_stmt_busy(raw));
+  // A half-stepped statement would hold a read transaction; a reset one holds none, so
+  // the connection is back in autocommit with nothing pending.
+  CHECK(sqlite3_get_autocommit(s.handle()));
+  {
+    auto q = s.cached(sql);
+    CHECK(sqlite3_next_stmt(s.handle(), nullptr) == raw);  // the same statement again
+    q->bind(1, "Cup");
+    std::vector<std::string> names;
+    while (q->step()) names.push_back(q->text(0));
+    CHECK(names == std::vector<std::string>{"Cup_1", "Cup_2"});
+  }
+  {
+    auto q = s.cached(sql);  // bindings were cleared: NULL matches nothing
+    CHECK_FALSE(q->step());
+  }
+}
+
+TEST_CASE("moving a store keeps its cached statements usable") {
+  auto path = temp_db("cached_move");
+  auto a = Store::open(path);
+  { a.cached("SELECT count(*) FROM episodes")->step(); }
+  Store b = std::move(a);
+  auto q = b.cached("SELECT count(*) FROM episodes");
+  REQUIRE(q->step());
+  CHECK(q->int64(0) == 0);
 }
