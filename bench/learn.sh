@@ -58,6 +58,9 @@ placekb = f"{build}/placekb"
 db = f"{d}/w.db"
 ours_w, ours_c = run([[placekb, "--db", db, "import-csv", csv], [placekb, "--db", db, "learn"]])
 base_w, base_c = run([["/usr/bin/python3", f"{here}/baselines/learn_sklearn.py", "thesis", csv]])
+# What two process starts cost here before any work: the floor under the whole-process row.
+floor_w, _ = run([[placekb, "--version"], [placekb, "--version"]])
+true_w, _ = run([["/bin/true"], ["/bin/true"]])
 
 rows = []
 def row(name, ours_wall, ours_cpu, base_wall, base_cpu, target):
@@ -81,6 +84,8 @@ for r in rows:
     print(f"{r[0]:38} {r[1]:10.4f} {r[2]:10.4f} {r[3]:6.1f}x   {r[4]:9.4f} {r[5]:9.4f} {r[6]:6.1f}x"
           f"  >= {r[7]}x {'ok' if r[3] >= r[7] else 'MISSED (wall)'}")
 
+print(f"\nwhole process = placekb import-csv + placekb learn; two starts of `placekb --version` "
+      f"take {floor_w * 1e3:.1f} ms here, two of /bin/true {true_w * 1e3:.1f} ms")
 print("\nsilhouette scores (k-means labels, n=10k)")
 for k in range(2, 7):
     ours, ref = cpp["BM_KMeansSilhouette10k"][f"sil{k}"], py["kmsil"]["scores"][str(k)]
