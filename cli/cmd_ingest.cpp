@@ -48,6 +48,13 @@ const placekb::cli::Registrar reg{
         auto store = placekb::db::Store::open(ctx.db_path);
         placekb::ingest::Options opts = args->opts;
         opts.progress = ctx.stderr_is_tty;
+#ifdef PLACEKB_HAVE_PLACEMENTS
+        // Placements are derived from episodes: extract each one's inside its own
+        // transaction, so `placements` and `learn` see them and a kill loses neither.
+        opts.before_commit = [](const placekb::db::Store& s, int64_t id) {
+          placekb::reasoner::extract_placements(s, id);
+        };
+#endif
         auto report = placekb::ingest::ingest_paths(store, args->paths, opts);
         for (const auto& s : report.skipped) fmt::print("skipped {}\n", s);
         int failed = 0;
@@ -72,8 +79,7 @@ const placekb::cli::Registrar reg{
           }
         }
 #ifdef PLACEKB_HAVE_PLACEMENTS
-        // Placements are derived from episodes; extract them for the new ones now, so
-        // `placements` and `learn` see them. The episodes stay even if this fails.
+        // Episodes that an older placekb ingested without placements get them now.
         try {
           placekb::reasoner::refresh_placements(store);
         } catch (const placekb::Error& e) {

@@ -26,6 +26,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,11 @@ struct Options {
   bool keep_going = false;  // report and skip bad episodes instead of stopping
   int jobs = 1;
   bool progress = false;  // progress lines on stderr
+  // Called for every added or replaced episode inside its transaction, just before it
+  // commits: the CLI and the Prolog layer extract the episode's placements here, so no
+  // crash can leave an episode without them. An Error thrown here fails that episode
+  // like a parse error (rolled back; reported and skipped with keep_going).
+  std::function<void(const db::Store&, int64_t episode_id)> before_commit;
   // Internal knobs (0 = default), for tests of window boundaries and for benchmarks:
   size_t rawdata_window = 0;  // bytes per pose-stream read window (default 8 MiB)
   size_t rawdata_batch = 0;   // simdjson document-stream batch (default 1 MiB, largest frame)

@@ -198,6 +198,7 @@ EpisodeResult Writer::finish(std::optional<uint64_t> raw_hash) {
   current_.samples = poses_->samples_written();  // a repeated t replaces, so count chunks
   poses_.reset();
   set_hash_.bind(1, content_hash(src_, raw_hash)).bind(2, current_.episode_id).run();
+  if (opts_.before_commit) opts_.before_commit(store_, current_.episode_id);
   if (txn_) {
     txn_->commit();
     txn_.reset();

@@ -395,6 +395,9 @@ foreign_t pl_ingest(term_t a0, int, control_t) {
       throw_permission_error("modify", "placekb_store", culprit);
     }
     conn->unpin();
+    opts.before_commit = [](const db::Store& s, int64_t id) {
+      reasoner::extract_placements(s, id);
+    };
     ingest::Report report = ingest::ingest_paths(conn->store, paths, opts);
     reasoner::refresh_placements(conn->store);
 

@@ -29,7 +29,7 @@ TEST_CASE("kill -9 during ingest leaves only whole episodes") {
   std::mt19937 rng(20261212);
   std::uniform_int_distribution<int> delay_ms(0, 300);
   std::string db = dir.file("kb.db");
-  int killed = 0, partial = 0, completed = 0, no_placements = 0;
+  int killed = 0, partial = 0, completed = 0;
   for (int i = 0; i < 50; ++i) {
     INFO("run " << i);
     pid_t pid = spawn({kPlacekbExe, "ingest", data, "--db", db}, dir.file("out.txt"));
@@ -48,17 +48,9 @@ TEST_CASE("kill -9 during ingest leaves only whole episodes") {
     for (const auto& [name, counts] : got) {
       INFO("episode " << name);
       REQUIRE(reference.count(name) == 1);
-      // Entities, events, participants and pose samples land in the episode's
-      // transaction. Placements are derived afterwards (refresh_placements, its own
-      // transaction): a kill in between leaves none, and the next ingest fills them in
-      // (checked at the end), never a part of them.
-      auto want = reference.at(name);
-      auto got_whole = counts;
-      std::get<4>(got_whole) = std::get<4>(want);
-      CHECK(str(got_whole) == str(want));
-      bool placements_ok = std::get<4>(counts) == 0 || std::get<4>(counts) == std::get<4>(want);
-      CHECK(placements_ok);
-      if (std::get<4>(counts) == 0 && std::get<4>(want) != 0) ++no_placements;
+      // Entities, events, participants, pose samples and placements all land in the
+      // episode's one transaction: an episode is there whole or not at all.
+      CHECK(str(counts) == str(reference.at(name)));
     }
     if (!got.empty() && got.size() < reference.size()) ++partial;
     if (got.size() == reference.size()) {  // complete: start over on a fresh store
@@ -74,7 +66,7 @@ TEST_CASE("kill -9 during ingest leaves only whole episodes") {
   for (const auto& [name, counts] : reference) CHECK(str(final_counts.at(name)) == str(counts));
   fmt::print(
       "fault_kill: {} of 50 runs killed, {} stores seen with some but not all episodes, "
-      "{} completed, {} episodes seen before their placements were extracted\n",
-      killed, partial, completed, no_placements);
+      "{} completed\n",
+      killed, partial, completed);
   CHECK(killed > 0);
 }
