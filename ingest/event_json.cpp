@@ -329,6 +329,12 @@ JsonLogResult parse_event_json(const std::string& path, std::string_view bytes,
         });
       }
     });
+    // simdjson stops after the top-level object: anything after it would be dropped
+    // without a word (a second log pasted on, a stray brace). Whitespace is fine.
+    const char* rest = nullptr;
+    if (doc.current_location().get(rest) == simdjson::SUCCESS)
+      r.fail_at(static_cast<size_t>(rest - buf.data()),
+                "expected the end of the file after the top-level object");
   } catch (const Error& e) {
     if (lone && !format_ok)
       return {false, fmt::format("not a robcog-events/1 log ({})", e.what()), {}};
