@@ -8,7 +8,6 @@
 #include <bit>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <numbers>
 
 #include "db/error.h"
