@@ -98,18 +98,7 @@ bool unify_functor(term_t t, const char* name, std::initializer_list<double> val
 }
 
 template <class Row>
-struct VectorCursor {
-  std::vector<Row> rows;
-  size_t i = 0;
-  bool first = true;
-  bool next() {
-    if (first) {
-      first = false;
-      return !rows.empty();
-    }
-    return ++i < rows.size();
-  }
-  const Row& row() const { return rows[i]; }
+struct VectorCursor : RowCursor<Row> {
   KeyPattern key;
   std::array<bool, 7> bound{};
 };

@@ -149,6 +149,23 @@ foreign_t guarded(F&& f) noexcept {
 // Cursors alive in this process (debug counter behind placekb_statistics/1).
 std::atomic<long>& open_cursors();
 
+// The rows of a query read up front, stepped through by nondet(): next() is true while a
+// row remains (the first call moves onto row 0). Cursors add their own binding state.
+template <class Row>
+struct RowCursor {
+  std::vector<Row> rows;
+  size_t i = 0;
+  bool first = true;
+  bool next() {
+    if (first) {
+      first = false;
+      return !rows.empty();
+    }
+    return ++i < rows.size();
+  }
+  const Row& row() const { return rows[i]; }
+};
+
 // Drives a nondeterministic foreign predicate (PL_FA_NONDETERMINISTIC | PL_FA_VARARGS)
 // from a lazy cursor: make() builds the cursor on the first call (bound arguments go
 // into its SQL), Cursor::next() steps it, emit(cursor) unifies the arguments with the

@@ -641,18 +641,7 @@ foreign_t pl_actor_traj(term_t a0, int, control_t) {
 }
 
 // placement(?Episode, ?Object, ?Type, -storage(S,X,Y,Yaw), -destination(S,X,Y,Yaw), ?Arm)
-struct PlacementCursor {
-  std::vector<reasoner::Placement> rows;
-  size_t i = 0;
-  bool first = true;
-  bool next() {
-    if (first) {
-      first = false;
-      return !rows.empty();
-    }
-    return ++i < rows.size();
-  }
-  const reasoner::Placement& row() const { return rows[i]; }
+struct PlacementCursor : RowCursor<reasoner::Placement> {
   std::array<bool, 6> bound{};
 };
 
