@@ -12,7 +12,9 @@
 # Prints one line per target: executions, exec/s, coverage, new corpus size.
 # FUZZ_RUNS=N stops each target after exactly N executions instead (a long run:
 # FUZZ_RUNS=10000000 scripts/fuzz.sh 0 csv); FUZZ_MAX_LEN caps the input size (65536);
-# FUZZ_TIMEOUT is the per-input limit in wall seconds (10).
+# FUZZ_TIMEOUT is the per-input limit in wall seconds (10). FUZZ_FORK=N runs N worker
+# processes on the shared corpus (libFuzzer's -fork; FUZZ_RUNS then counts the executions
+# of all workers together), with timeouts and out-of-memory inputs still fatal.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs="${1:-20}"
@@ -27,6 +29,8 @@ cmake --build "$build" -j "${JOBS:-2}" --target "${targets[@]/%/_fuzz}" >/dev/nu
 
 limit="-max_total_time=$secs"
 [[ -z "${FUZZ_RUNS:-}" ]] || limit="-runs=$FUZZ_RUNS"
+fork=()
+[[ -z "${FUZZ_FORK:-}" ]] || fork=(-fork="$FUZZ_FORK" -ignore_timeouts=0 -ignore_ooms=0)
 
 status=0
 for t in "${targets[@]}"; do
@@ -52,12 +56,18 @@ for t in "${targets[@]}"; do
   log="$build/$t.fuzz.log"
   set +e
   ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" \
-    "$build/fuzz/${t}_fuzz" $limit -timeout="${FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 \
+    "$build/fuzz/${t}_fuzz" $limit "${fork[@]}" -timeout="${FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 \
     -max_len="${FUZZ_MAX_LEN:-65536}" -print_final_stats=1 -artifact_prefix="$crashes/" "$work" >"$log" 2>&1
   rc=$?
   set -e
   execs="$(awk '/stat::number_of_executed_units/ {print $2}' "$log" | tail -n1)"
   rate="$(awk '/stat::average_exec_per_sec/ {print $2}' "$log" | tail -n1)"
+  if [[ -n "${FUZZ_FORK:-}" ]]; then
+    # The workers' own stats are per job; the parent's status lines count all of them.
+    execs="$(awk '/^#[0-9]+: cov:/ {n = substr($1, 2, length($1) - 2)}
+                  /^INFO: fuzzed for [0-9]+ iterations/ {n = $4} END {print n}' "$log")"
+    rate="$(awk '/^#[0-9]+: cov:/ {for (i = 1; i < NF; i++) if ($i == "exec/s") r = $(i + 1)} END {print r}' "$log")"
+  fi
   cov="$(grep -o 'cov: [0-9]*' "$log" | tail -n1 | awk '{print $2}')"
   corp="$(find "$work" -type f | wc -l)"
   printf '%-11s %10s execs %7s exec/s  cov %6s  corpus %5s  %s\n' "$t" "${execs:-?}" "${rate:-?}" \
