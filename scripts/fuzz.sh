@@ -32,6 +32,9 @@ limit="-max_total_time=$secs"
 fork=()
 [[ -z "${FUZZ_FORK:-}" ]] || fork=(-fork="$FUZZ_FORK" -ignore_timeouts=0 -ignore_ooms=0)
 
+# Leaks inside raptor2 that we cannot fix (each explained there) are suppressed.
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$PWD/tests/lsan.supp:print_suppressions=0}"
+
 status=0
 for t in "${targets[@]}"; do
   work="$build/fuzz-work/$t"

@@ -21,7 +21,10 @@ if(PLACEKB_SANITIZE)
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/swipl-asan
     "#!/bin/sh\nLD_PRELOAD='${_asan}:${_ubsan}' ASAN_OPTIONS='detect_leaks=0:use_sigaltstack=0' exec '${SWIPL}' \"$@\"\n")
   file(CHMOD ${CMAKE_CURRENT_BINARY_DIR}/swipl-asan PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
-  set(PLACEKB_CXX_TEST_ENV ";PLACEKB_SWIPL=${CMAKE_CURRENT_BINARY_DIR}/swipl-asan")
+  # Leaks inside third-party libraries that we cannot fix are listed, with their
+  # reason, in lsan.supp; the CLI processes the tests start inherit it.
+  set(PLACEKB_LSAN "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+  set(PLACEKB_CXX_TEST_ENV ";PLACEKB_SWIPL=${CMAKE_CURRENT_BINARY_DIR}/swipl-asan;${PLACEKB_LSAN}")
 endif()
 
 file(GLOB PLACEKB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
