@@ -14,7 +14,8 @@
 # FUZZ_RUNS=10000000 scripts/fuzz.sh 0 csv); FUZZ_MAX_LEN caps the input size (65536);
 # FUZZ_TIMEOUT is the per-input limit in wall seconds (10). FUZZ_FORK=N runs N worker
 # processes on the shared corpus (libFuzzer's -fork; FUZZ_RUNS then counts the executions
-# of all workers together), with timeouts and out-of-memory inputs still fatal.
+# of all workers together and is checked between jobs, so a run ends a little past it),
+# with timeouts and out-of-memory inputs still fatal.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs="${1:-20}"
@@ -65,13 +66,14 @@ for t in "${targets[@]}"; do
   set -e
   execs="$(awk '/stat::number_of_executed_units/ {print $2}' "$log" | tail -n1)"
   rate="$(awk '/stat::average_exec_per_sec/ {print $2}' "$log" | tail -n1)"
+  cov="$(grep -o 'cov: [0-9]*' "$log" | tail -n1 | awk '{print $2}')"
   if [[ -n "${FUZZ_FORK:-}" ]]; then
     # The workers' own stats are per job; the parent's status lines count all of them.
     execs="$(awk '/^#[0-9]+: cov:/ {n = substr($1, 2, length($1) - 2)}
                   /^INFO: fuzzed for [0-9]+ iterations/ {n = $4} END {print n}' "$log")"
     rate="$(awk '/^#[0-9]+: cov:/ {for (i = 1; i < NF; i++) if ($i == "exec/s") r = $(i + 1)} END {print r}' "$log")"
+    cov="$(awk '/^#[0-9]+: cov:/ {c = $3} END {print c}' "$log")"
   fi
-  cov="$(grep -o 'cov: [0-9]*' "$log" | tail -n1 | awk '{print $2}')"
   corp="$(find "$work" -type f | wc -l)"
   printf '%-11s %10s execs %7s exec/s  cov %6s  corpus %5s  %s\n' "$t" "${execs:-?}" "${rate:-?}" \
     "${cov:-?}" "$corp" "$([[ $rc -eq 0 ]] && echo ok || echo "FAILED (rc $rc, see $log)")"
