@@ -64,15 +64,16 @@ for t in "${targets[@]}"; do
     -max_len="${FUZZ_MAX_LEN:-65536}" -print_final_stats=1 -artifact_prefix="$crashes/" "$work" >"$log" 2>&1
   rc=$?
   set -e
-  execs="$(awk '/stat::number_of_executed_units/ {print $2}' "$log" | tail -n1)"
-  rate="$(awk '/stat::average_exec_per_sec/ {print $2}' "$log" | tail -n1)"
-  cov="$(grep -o 'cov: [0-9]*' "$log" | tail -n1 | awk '{print $2}')"
   if [[ -n "${FUZZ_FORK:-}" ]]; then
     # The workers' own stats are per job; the parent's status lines count all of them.
     execs="$(awk '/^#[0-9]+: cov:/ {n = substr($1, 2, length($1) - 2)}
                   /^INFO: fuzzed for [0-9]+ iterations/ {n = $4} END {print n}' "$log")"
     rate="$(awk '/^#[0-9]+: cov:/ {for (i = 1; i < NF; i++) if ($i == "exec/s") r = $(i + 1)} END {print r}' "$log")"
     cov="$(awk '/^#[0-9]+: cov:/ {c = $3} END {print c}' "$log")"
+  else
+    execs="$(awk '/stat::number_of_executed_units/ {print $2}' "$log" | tail -n1)"
+    rate="$(awk '/stat::average_exec_per_sec/ {print $2}' "$log" | tail -n1)"
+    cov="$(grep -o 'cov: [0-9]*' "$log" | tail -n1 | awk '{print $2}')"
   fi
   corp="$(find "$work" -type f | wc -l)"
   printf '%-11s %10s execs %7s exec/s  cov %6s  corpus %5s  %s\n' "$t" "${execs:-?}" "${rate:-?}" \
