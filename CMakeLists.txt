@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
-project(placekb VERSION 0.1.0 LANGUAGES C CXX)
+# The version is written once, in pack.pl (see base/CMakeLists.txt).
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/pack.pl PLACEKB_PACK_VERSION REGEX "^version\\('")
+string(REGEX REPLACE "^version\\('([^']*)'\\).*" "\\1" PLACEKB_PACK_VERSION "${PLACEKB_PACK_VERSION}")
+project(placekb VERSION ${PLACEKB_PACK_VERSION} LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -42,12 +45,14 @@ find_library(SWIPL_LIBRARY swipl HINTS "${SWIPL_HOME}/lib/${SWIPL_ARCH}" REQUIRE
 
 include_directories(${CMAKE_SOURCE_DIR})
 
-# Library areas, layered: ingest -> db <- reasoner / learner <- prolog / cli.
+# Library areas, layered (docs/architecture.md, checked by tests/architecture_test):
+# base <- db <- ingest, reasoner, learner <- prolog, cli; the generator uses base only.
+add_subdirectory(base)
 add_subdirectory(db)
 add_subdirectory(ingest)
 add_subdirectory(reasoner)
 add_subdirectory(learner)
-add_subdirectory(examples)
+add_subdirectory(generator)
 add_subdirectory(prolog)
 add_subdirectory(cli)
 if(PLACEKB_FUZZ)  # libFuzzer targets, clang only (fuzz/CMakeLists.txt)

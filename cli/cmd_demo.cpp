@@ -12,7 +12,7 @@
 
 #include "cli/command.h"
 #include "db/store.h"
-#include "examples/generator/generator.h"
+#include "generator/generator.h"
 #include "ingest/ingest.h"
 #include "learner/costmap.h"
 #include "learner/grid.h"

@@ -13,7 +13,7 @@
 #include "cli/command.h"
 #include "cli/costmap_options.h"
 #include "db/store.h"
-#include "examples/generator/generator.h"
+#include "generator/generator.h"
 #include "learner/evaluate.h"
 
 namespace {

@@ -1,13 +1,13 @@
 // `placekb generate`: synthetic VR demonstrations (EventData/RawData JSON) for tests,
-// the demo and benchmarks. See examples/generator/generator.h and docs/generator.md.
+// the demo and benchmarks. See generator/generator.h and docs/generator.md.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <memory>
 
+#include "base/error.h"
 #include "cli/command.h"
-#include "db/error.h"
-#include "examples/generator/generator.h"
+#include "generator/generator.h"
 
 namespace {
 const placekb::cli::Registrar reg{

@@ -10,10 +10,7 @@
 #include "cli/command.h"
 #include "db/store.h"
 #include "ingest/ingest.h"
-#if __has_include("reasoner/placements.h")
 #include "reasoner/placements.h"
-#define PLACEKB_HAVE_PLACEMENTS 1
-#endif
 
 namespace {
 
@@ -48,13 +45,11 @@ const placekb::cli::Registrar reg{
         auto store = placekb::db::Store::open(ctx.db_path);
         placekb::ingest::Options opts = args->opts;
         opts.progress = ctx.stderr_is_tty;
-#ifdef PLACEKB_HAVE_PLACEMENTS
         // Placements are derived from episodes: extract each one's inside its own
         // transaction, so `placements` and `learn` see them and a kill loses neither.
         opts.before_commit = [](const placekb::db::Store& s, int64_t id) {
           placekb::reasoner::extract_placements(s, id);
         };
-#endif
         auto report = placekb::ingest::ingest_paths(store, args->paths, opts);
         for (const auto& s : report.skipped) fmt::print("skipped {}\n", s);
         int failed = 0;
@@ -78,7 +73,6 @@ const placekb::cli::Registrar reg{
               break;
           }
         }
-#ifdef PLACEKB_HAVE_PLACEMENTS
         // Episodes that an older placekb ingested without placements get them now.
         try {
           placekb::reasoner::refresh_placements(store);
@@ -86,7 +80,6 @@ const placekb::cli::Registrar reg{
           fmt::print(stderr, "placekb ingest: placement extraction failed: {}\n", e.what());
           return 1;
         }
-#endif
         if (failed > 0) {
           fmt::print(stderr, "placekb ingest: {} episode(s) failed, {} landed\n", failed,
                      report.episodes.size() - failed);

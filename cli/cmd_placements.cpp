@@ -19,8 +19,8 @@ namespace {
 using placekb::cli::json_number;
 using placekb::cli::json_string;
 
+using placekb::Pose2D;
 using placekb::reasoner::Placement;
-using placekb::reasoner::Pose2D;
 
 std::string json_opt(const std::optional<std::string>& s) {
   return s ? json_string(*s) : "null";

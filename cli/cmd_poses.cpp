@@ -6,9 +6,9 @@
 #include <optional>
 #include <string>
 
+#include "base/error.h"
 #include "cli/command.h"
 #include "cli/json.h"
-#include "db/error.h"
 #include "db/poses.h"
 #include "db/store.h"
 

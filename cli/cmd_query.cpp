@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "base/error.h"
 #include "cli/command.h"
-#include "db/error.h"
 
 namespace {
 

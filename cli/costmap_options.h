@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "learner/costmap.h"
 #include "learner/grid.h"
 

@@ -5,8 +5,9 @@
 #include <cstdlib>
 #include <map>
 
+#include "base/error.h"
+#include "base/version.h"
 #include "cli/command.h"
-#include "db/error.h"
 
 namespace placekb::cli {
 
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {
   using namespace placekb;
   CLI::App app{"placekb: learn object placements from VR demonstrations"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "placekb 0.1.0");
+  app.set_version_flag("--version", std::string("placekb ") + placekb::kVersion);
   std::string db_path;
   app.add_option("--db", db_path, "SQLite store (default: $PLACEKB_DB, else ./placekb.db)")
       ->envname("PLACEKB_DB");

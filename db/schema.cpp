@@ -13,13 +13,9 @@
 // - Models are derived data: they can always be rebuilt from placements by `learn`.
 //
 // Never edit a migration that has shipped: append a new one.
-#include <array>
-#include <string_view>
+#include "db/schema.h"
 
 namespace placekb::db {
-
-// Defined here, used by store.cpp.
-extern const std::array<std::string_view, 1> kMigrations;
 
 const std::array<std::string_view, 1> kMigrations = {
     // ---- version 1 ---------------------------------------------------------------

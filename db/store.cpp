@@ -5,9 +5,9 @@
 #include <array>
 #include <utility>
 
-namespace placekb::db {
+#include "db/schema.h"
 
-extern const std::array<std::string_view, 1> kMigrations;
+namespace placekb::db {
 
 void check_sqlite(sqlite3* db, int rc, std::string_view what) {
   if (rc == SQLITE_OK || rc == SQLITE_ROW || rc == SQLITE_DONE) return;

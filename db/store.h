@@ -23,7 +23,7 @@
 #include <utility>
 #include <vector>
 
-#include "db/error.h"
+#include "base/error.h"
 
 namespace placekb::db {
 

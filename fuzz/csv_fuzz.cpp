@@ -3,7 +3,7 @@
 // transaction) into an in-memory store from a memfd.
 #include <cstdint>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "db/store.h"
 #include "fuzz/fuzz_support.h"
 #include "reasoner/csv.h"

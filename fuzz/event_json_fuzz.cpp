@@ -2,7 +2,7 @@
 // log (every problem throws) and as a lone JSON (a foreign file is reported, not thrown).
 #include <cstdint>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "fuzz/fuzz_support.h"
 #include "ingest/event_json.h"
 

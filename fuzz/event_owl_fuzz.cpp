@@ -1,7 +1,7 @@
 // libFuzzer target: the OWL (RDF/XML) event log parser (ingest/event_owl.h).
 #include <cstdint>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "fuzz/fuzz_support.h"
 #include "ingest/event_owl.h"
 

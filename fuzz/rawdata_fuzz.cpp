@@ -3,7 +3,7 @@
 // batch-boundary code run on small inputs too.
 #include <cstdint>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "fuzz/fuzz_support.h"
 #include "ingest/rawdata.h"
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <unordered_map>
 
-#include "db/error.h"
+#include "base/error.h"
 
 namespace placekb::ingest {
 namespace od = simdjson::ondemand;

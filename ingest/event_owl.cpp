@@ -14,13 +14,13 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "db/dynlib.h"
-#include "db/error.h"
+#include "base/dynlib.h"
+#include "base/error.h"
 
 namespace placekb::ingest {
 namespace {
 
-// raptor2 is loaded on first use (db/dynlib.h): `placekb learn` and the Prolog layer
+// raptor2 is loaded on first use (base/dynlib.h): `placekb learn` and the Prolog layer
 // should not map curl, gnutls and libxslt, which come with it, to start up.
 #define PLACEKB_RAPTOR_FUNCTIONS(X)      \
   X(raptor_free_memory)                  \

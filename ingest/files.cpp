@@ -7,7 +7,7 @@
 #include <map>
 #include <set>
 
-#include "db/error.h"
+#include "base/error.h"
 
 namespace placekb::ingest {
 namespace fs = std::filesystem;

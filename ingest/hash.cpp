@@ -8,7 +8,7 @@
 #include <memory>
 #include <vector>
 
-#include "db/error.h"
+#include "base/error.h"
 
 namespace placekb::ingest {
 namespace {

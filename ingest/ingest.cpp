@@ -17,7 +17,7 @@
 #include <sstream>
 #include <thread>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "ingest/event_json.h"
 #include "ingest/event_owl.h"
 #include "ingest/files.h"

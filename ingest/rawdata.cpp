@@ -9,7 +9,7 @@
 #include <cstring>
 #include <memory>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "ingest/hash.h"
 
 namespace placekb::ingest {

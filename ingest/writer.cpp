@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <map>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "ingest/hash.h"
 
 namespace placekb::ingest {

@@ -10,8 +10,8 @@
 #include <numbers>
 #include <set>
 
+#include "base/geometry.h"
 #include "reasoner/aliases.h"
-#include "reasoner/geometry.h"
 
 namespace placekb::learner {
 
@@ -78,19 +78,18 @@ std::optional<Box> surface_row(const db::Store& store, const std::string& kitche
   return Box{x - ex, y - ey, x + ex, y + ey};
 }
 
-std::optional<reasoner::Pose2D> surface_pose_row(const db::Store& store, const std::string& kitchen,
-                                                 const std::string& name) {
+std::optional<Pose2D> surface_pose_row(const db::Store& store, const std::string& kitchen,
+                                       const std::string& name) {
   auto st =
       store.prepare("SELECT x, y, qx, qy, qz, qw FROM surfaces WHERE kitchen = ? AND name = ?");
   st.bind_all(kitchen, name);
   if (!st.step()) return std::nullopt;
-  return reasoner::Pose2D{
-      st.real(0), st.real(1),
-      reasoner::yaw_from_quaternion(st.real(2), st.real(3), st.real(4), st.real(5))};
+  return Pose2D{st.real(0), st.real(1),
+                yaw_from_quaternion(st.real(2), st.real(3), st.real(4), st.real(5))};
 }
 
-std::optional<reasoner::Pose2D> surface_pose(const db::Store& store, const std::string& kitchen,
-                                             const std::string& name) {
+std::optional<Pose2D> surface_pose(const db::Store& store, const std::string& kitchen,
+                                   const std::string& name) {
   if (auto p = surface_pose_row(store, kitchen, name)) return p;
   auto us = name.rfind('_');
   if (us != std::string::npos && us > 0)
@@ -192,7 +191,7 @@ struct CostmapEngine::Cache {
   std::map<std::tuple<Key, std::string, std::string>, std::vector<Relation>> relations;
   std::map<std::string, std::vector<std::string>> resolved;
   std::map<std::pair<std::string, std::string>, std::optional<Box>> surfaces;
-  std::map<std::pair<std::string, std::string>, std::optional<reasoner::Pose2D>> poses;
+  std::map<std::pair<std::string, std::string>, std::optional<Pose2D>> poses;
 };
 
 CostmapEngine::CostmapEngine(const db::Store& store)
@@ -296,7 +295,7 @@ Costmap CostmapEngine::query(const CostmapQuery& q) {
   // Models learned in a surface's frame (learn --frame surface) are placed where that
   // surface stands now: placed positions go into its frame to find what they cover, and
   // the returned components come back to the map frame.
-  auto frame_pose = [&](const Model& m) -> std::optional<reasoner::Pose2D> {
+  auto frame_pose = [&](const Model& m) -> std::optional<Pose2D> {
     if (m.frame != "surface") return std::nullopt;
     const std::string name = m.surface.value_or(m.symbolic_location.value_or(""));
     auto sk = std::make_pair(m.key.kitchen, name);
@@ -337,8 +336,8 @@ Costmap CostmapEngine::query(const CostmapQuery& q) {
       continue;
     }
     const Model* m = model(q.key, chosen, q.role);
-    reasoner::Pose2D at{p.x, p.y, 0};
-    if (auto f = frame_pose(*m)) at = reasoner::to_surface_frame(at, *f);
+    Pose2D at{p.x, p.y, 0};
+    if (auto f = frame_pose(*m)) at = to_surface_frame(at, *f);
     out.placed.push_back({chosen, p.x, p.y, covered_component(*m, at.x, at.y)});
   }
   std::sort(out.placed.begin(), out.placed.end(), [](const auto& a, const auto& b) {
@@ -406,7 +405,7 @@ Costmap CostmapEngine::query(const CostmapQuery& q) {
     Eigen::Matrix2d R;
     R << cs, -sn, sn, cs;
     for (auto& c : out.components) {
-      auto p = reasoner::from_surface_frame({c.mean.x(), c.mean.y(), c.yaw_mu}, *f);
+      auto p = from_surface_frame({c.mean.x(), c.mean.y(), c.yaw_mu}, *f);
       c.mean = {p.x, p.y};
       c.yaw_mu = p.yaw;
       c.cov = R * c.cov * R.transpose();

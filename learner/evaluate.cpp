@@ -11,7 +11,7 @@
 #include <set>
 #include <sstream>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "reasoner/csv.h"
 #include "reasoner/placements.h"
 

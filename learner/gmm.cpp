@@ -10,7 +10,7 @@
 #include <limits>
 #include <numbers>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "learner/parallel.h"
 
 namespace placekb::learner {

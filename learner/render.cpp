@@ -11,14 +11,14 @@
 #include <memory>
 #include <numbers>
 
-#include "db/dynlib.h"
+#include "base/dynlib.h"
 #include "learner/sampling.h"
 
 namespace placekb::learner {
 
 namespace {
 
-// cairo is loaded on first use (db/dynlib.h): only a picture needs it, and it brings
+// cairo is loaded on first use (base/dynlib.h): only a picture needs it, and it brings
 // X11, fontconfig and freetype into every process that links it.
 #define PLACEKB_CAIRO_FUNCTIONS(X)  \
   X(cairo_arc)                      \

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "db/error.h"
-#include "reasoner/geometry.h"
+#include "base/error.h"
+#include "base/geometry.h"
 
 namespace placekb::learner {
 
@@ -35,8 +35,8 @@ double Sampler::normal() {
 
 double Sampler::von_mises(double mu, double kappa) {
   constexpr double pi = std::numbers::pi;
-  if (!(kappa > 1e-8)) return reasoner::wrap_angle(pi * (2 * uniform() - 1));
-  if (kappa > 1e7) return reasoner::wrap_angle(mu + normal() / std::sqrt(kappa));
+  if (!(kappa > 1e-8)) return wrap_angle(pi * (2 * uniform() - 1));
+  if (kappa > 1e7) return wrap_angle(mu + normal() / std::sqrt(kappa));
   // Best & Fisher (1979), Applied Statistics 28(2): 152-157.
   const double tau = 1 + std::sqrt(1 + 4 * kappa * kappa);
   const double rho = (tau - std::sqrt(2 * tau)) / (2 * kappa);
@@ -52,7 +52,7 @@ double Sampler::von_mises(double mu, double kappa) {
   }
   const double u3 = uniform();
   const double theta = std::acos(std::clamp(f, -1.0, 1.0));
-  return reasoner::wrap_angle(mu + (u3 > 0.5 ? theta : -theta));
+  return wrap_angle(mu + (u3 > 0.5 ? theta : -theta));
 }
 
 Pose Sampler::sample(const std::vector<Component>& components) {

@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "learner/silhouette.h"
 
 namespace placekb::learner {

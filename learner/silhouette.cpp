@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "learner/parallel.h"
 
 namespace placekb::learner {

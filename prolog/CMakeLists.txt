@@ -9,9 +9,6 @@ if(PLACEKB_PL_SOURCES)
   set_target_properties(placekb4pl PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
   target_include_directories(placekb4pl PRIVATE ${SWIPL_INCLUDE_DIR})
   target_link_libraries(placekb4pl PRIVATE placekb_learner placekb_reasoner placekb_ingest placekb_db)
-  if(TARGET placekb_generator)
-    target_link_libraries(placekb4pl PRIVATE placekb_generator)
-  endif()
 
   # Built by pack_install (pack.pl, pack_version 2): `cmake --install` puts the module
   # where the pack system looks for it, <pack>/lib/<arch>/.

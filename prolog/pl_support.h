@@ -2,7 +2,7 @@
 //
 // Every foreign predicate body runs inside guarded(): no C++ exception may reach
 // SWI-Prolog (9.0.4 aborts the process when one does). guarded() maps
-//   placekb::Error   -> the ISO error term for its Kind (see db/error.h),
+//   placekb::Error   -> the ISO error term for its Kind (see base/error.h),
 //   std::bad_alloc   -> resource_error(memory),
 //   anything else    -> error(placekb_error(Msg), _).
 // Argument helpers raise the Prolog exception themselves (type_error(atom, X) ...) and
@@ -42,7 +42,7 @@
 #include <string_view>
 #include <vector>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "db/store.h"
 
 extern "C" {

@@ -646,7 +646,7 @@ struct PlacementCursor : RowCursor<reasoner::Placement> {
 };
 
 bool unify_location(term_t t, const char* name, const std::optional<std::string>& surface,
-                    const std::optional<reasoner::Pose2D>& pose) {
+                    const std::optional<Pose2D>& pose) {
   term_t args = PL_new_term_refs(4);
   if (!unify_opt_atom(args, surface)) return false;
   if (!unify_opt_float(args + 1, pose ? std::optional(pose->x) : std::nullopt) ||

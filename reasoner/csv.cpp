@@ -10,7 +10,7 @@
 #include <ostream>
 #include <sstream>
 
-#include "reasoner/geometry.h"
+#include "base/geometry.h"
 
 namespace placekb::reasoner {
 

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <tuple>
 
+#include "base/geometry.h"
 #include "db/poses.h"
-#include "reasoner/geometry.h"
 
 namespace placekb::reasoner {
 

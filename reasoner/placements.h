@@ -16,7 +16,7 @@
 //   r = G.end.
 // - Poses: O's latest pose sample at or before G.start, resp. r (db::PoseReader::at).
 // - arm: "LEFT"/"RIGHT" from H's class name prefix (LeftHand.../RightHand...), else "".
-// - yaw = atan2(2(wz + xy), 1 - 2(y^2 + z^2)) in (-pi, pi] (see reasoner/geometry.h).
+// - yaw = atan2(2(wz + xy), 1 - 2(y^2 + z^2)) in (-pi, pi] (see base/geometry.h).
 // - A placement with a missing surface or pose is kept with complete = false.
 // - Where the surface's pose is known (the surface entity's x..qw, else the `surfaces`
 //   row (kitchen, entity name), else (kitchen, entity class)), the pose is also stored
@@ -29,6 +29,7 @@
 #include <string_view>
 #include <vector>
 
+#include "base/geometry.h"
 #include "db/store.h"
 #include "reasoner/aliases.h"
 
@@ -36,10 +37,6 @@ namespace placekb::reasoner {
 
 inline constexpr double kRestSlack = 1.0;     // s: a contact beginning this soon after rest counts
 inline constexpr double kPlacingSlack = 1.0;  // s: a PlacingSomething may end this long after G.end
-
-struct Pose2D {
-  double x, y, yaw;
-};
 
 struct Placement {  // one row of the placements table
   int64_t pk = 0;

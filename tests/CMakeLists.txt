@@ -32,12 +32,9 @@ foreach(src ${PLACEKB_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} $<TARGET_OBJECTS:placekb_catch_main>)
   target_link_libraries(${name} PRIVATE placekb_learner placekb_reasoner placekb_ingest placekb_db
-    Catch2::Catch2 PkgConfig::LIBXML2)
+    placekb_generator Catch2::Catch2 PkgConfig::LIBXML2)
   if(name STREQUAL "render_test")
     target_link_libraries(${name} PRIVATE PkgConfig::CAIRO)  # reads the PNGs back
-  endif()
-  if(TARGET placekb_generator)
-    target_link_libraries(${name} PRIVATE placekb_generator)
   endif()
   target_compile_definitions(${name} PRIVATE
     PLACEKB_SHARED_DATA="${PLACEKB_SHARED_DATA}"

@@ -1,4 +1,4 @@
-// db/dynlib: the optional libraries are loaded on first use, and a missing one is a clear
+// base/dynlib: the optional libraries are loaded on first use, and a missing one is a clear
 // error. The placekb binary itself must not link them (that is the point: see dynlib.h).
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <string>
 
-#include "db/dynlib.h"
-#include "db/error.h"
+#include "base/dynlib.h"
+#include "base/error.h"
 
+using placekb::DynLib;
 using placekb::Error;
-using placekb::db::DynLib;
 
 TEST_CASE("a missing library names itself and what needs it") {
   try {

@@ -9,8 +9,8 @@
 #include <numbers>
 #include <set>
 
-#include "db/error.h"
-#include "examples/generator/generator.h"
+#include "base/error.h"
+#include "generator/generator.h"
 #include "ingest/ingest.h"
 #include "learner/evaluate.h"
 #include "learner/learn.h"

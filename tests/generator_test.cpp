@@ -17,8 +17,8 @@
 #include <set>
 #include <sstream>
 
-#include "db/error.h"
-#include "examples/generator/generator.h"
+#include "base/error.h"
+#include "generator/generator.h"
 #include "ingest/ingest.h"
 #include "learner/learn.h"
 #include "learner/model.h"

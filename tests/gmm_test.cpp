@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "tests/sklearn_ref.h"
 
 using namespace placekb;

@@ -4,7 +4,7 @@
 #include <map>
 #include <set>
 
-#include "db/error.h"
+#include "base/error.h"
 #include "tests/sklearn_ref.h"
 
 using namespace placekb;

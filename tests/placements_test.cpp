@@ -8,10 +8,10 @@
 #include <map>
 #include <numbers>
 
+#include "base/geometry.h"
 #include "db/poses.h"
 #include "db/store.h"
 #include "ingest/ingest.h"
-#include "reasoner/geometry.h"
 #include "reasoner/placements.h"
 #include "tests/test_support.h"
 

@@ -1,7 +1,7 @@
 // learner/select: the component count of mixtures with a known number of blobs.
 #include "learner/select.h"
 
-#include "db/error.h"
+#include "base/error.h"
 #include "tests/sklearn_ref.h"
 
 using namespace placekb;

@@ -1,7 +1,7 @@
 // learner/silhouette: against a hand calculation and scikit-learn's silhouette_score.
 #include "learner/silhouette.h"
 
-#include "db/error.h"
+#include "base/error.h"
 #include "learner/kmeans.h"
 #include "tests/sklearn_ref.h"
 

@@ -1,9 +1,9 @@
-#include "reasoner/geometry.h"
+#include "base/geometry.h"
 
 #include <cmath>
 #include <numbers>
 
-namespace placekb::reasoner {
+namespace placekb {
 
 double wrap_angle(double a) {
   constexpr double pi = std::numbers::pi;
@@ -33,4 +33,4 @@ Pose2D from_surface_frame(const Pose2D& q, const Pose2D& s) {
   return {s.x + c * q.x - sn * q.y, s.y + sn * q.x + c * q.y, wrap_angle(q.yaw + s.yaw)};
 }
 
-}  // namespace placekb::reasoner
+}  // namespace placekb

@@ -11,7 +11,7 @@
 
 #include <string>
 
-namespace placekb::db {
+namespace placekb {
 
 // A shared library opened with dlopen and never closed (its functions may sit in
 // static caches of the library itself). Throws placekb::Error (Internal) naming the
@@ -29,23 +29,23 @@ class DynLib {
   std::string soname_, purpose_;
 };
 
-}  // namespace placekb::db
+}  // namespace placekb
 
 // Declares a struct NAME with one member per function in LIST (an X-macro taking X),
 // each of the function's own pointer type, and a loader NAME& NAME##_load() that opens
 // SONAME once per process (thread-safe) and resolves every member.
 #define PLACEKB_DYNLIB_MEMBER(fn) decltype(&::fn) fn = nullptr;
 #define PLACEKB_DYNLIB_RESOLVE(fn) api.fn = reinterpret_cast<decltype(&::fn)>(lib.symbol(#fn));
-#define PLACEKB_DYNLIB_API(NAME, SONAME, PURPOSE, LIST)        \
-  struct NAME {                                                \
-    LIST(PLACEKB_DYNLIB_MEMBER)                                \
-  };                                                           \
-  inline const NAME& NAME##_load() {                           \
-    static const NAME loaded = [] {                            \
-      static const ::placekb::db::DynLib lib(SONAME, PURPOSE); \
-      NAME api;                                                \
-      LIST(PLACEKB_DYNLIB_RESOLVE)                             \
-      return api;                                              \
-    }();                                                       \
-    return loaded;                                             \
+#define PLACEKB_DYNLIB_API(NAME, SONAME, PURPOSE, LIST)    \
+  struct NAME {                                            \
+    LIST(PLACEKB_DYNLIB_MEMBER)                            \
+  };                                                       \
+  inline const NAME& NAME##_load() {                       \
+    static const NAME loaded = [] {                        \
+      static const ::placekb::DynLib lib(SONAME, PURPOSE); \
+      NAME api;                                            \
+      LIST(PLACEKB_DYNLIB_RESOLVE)                         \
+      return api;                                          \
+    }();                                                   \
+    return loaded;                                         \
   }

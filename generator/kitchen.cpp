@@ -6,8 +6,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "db/error.h"
-#include "examples/generator/generator.h"
+#include "base/error.h"
+#include "generator/generator.h"
 
 namespace placekb::generator {
 

@@ -15,8 +15,8 @@
 #include <set>
 #include <string_view>
 
-#include "db/error.h"
-#include "examples/generator/generator.h"
+#include "base/error.h"
+#include "generator/generator.h"
 
 namespace placekb::generator {
 namespace {

@@ -1,11 +1,11 @@
-#include "db/dynlib.h"
+#include "base/dynlib.h"
 
 #include <dlfcn.h>
 #include <fmt/format.h>
 
-#include "db/error.h"
+#include "base/error.h"
 
-namespace placekb::db {
+namespace placekb {
 
 DynLib::DynLib(const char* soname, const char* purpose)
     : handle_(dlopen(soname, RTLD_NOW | RTLD_LOCAL)), soname_(soname), purpose_(purpose) {
@@ -27,4 +27,4 @@ void* DynLib::symbol(const char* name) const {
   return p;
 }
 
-}  // namespace placekb::db
+}  // namespace placekb

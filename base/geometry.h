@@ -1,9 +1,13 @@
-// Planar geometry for placements: yaw from a quaternion and map <-> surface frames.
+// Planar geometry shared by every layer: a pose on a surface, yaw from a quaternion,
+// map <-> surface frames.
 #pragma once
 
-#include "reasoner/placements.h"
+namespace placekb {
 
-namespace placekb::reasoner {
+// A planar pose: position in metres, yaw in radians about z.
+struct Pose2D {
+  double x, y, yaw;
+};
 
 // An angle wrapped to (-pi, pi]; -pi maps to +pi.
 double wrap_angle(double a);
@@ -17,4 +21,4 @@ Pose2D to_surface_frame(const Pose2D& p, const Pose2D& surface);
 // The inverse: q (surface frame) back to the map frame.
 Pose2D from_surface_frame(const Pose2D& q, const Pose2D& surface);
 
-}  // namespace placekb::reasoner
+}  // namespace placekb

@@ -1,1 +1,0 @@
-// Keeps a library target valid while its area has no sources of its own yet.
