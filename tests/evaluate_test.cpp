@@ -8,6 +8,7 @@
 #include <fstream>
 #include <numbers>
 #include <set>
+#include <sstream>
 
 #include "base/error.h"
 #include "generator/generator.h"
@@ -16,6 +17,7 @@
 #include "learner/learn.h"
 #include "learner/model.h"
 #include "reasoner/csv.h"
+#include "tests/fault_support.h"
 #include "tests/test_support.h"
 
 namespace gen = placekb::generator;
@@ -286,4 +288,56 @@ TEST_CASE("held-out fit on the thesis CSV uses K folds by rows") {
   CHECK(r.fit->box_source.at("IslandArea") == "placements");
   INFO("median " << r.fit->overall.silhouette_median << " against " << r.fit->overall.uniform);
   CHECK(r.fit->overall.silhouette_median > r.fit->overall.uniform + 1.0);
+}
+
+// evaluate's planner (learner::plan_table) and examples/set_table.pl are two definitions of
+// one loop; they must propose the same table. Both sample from the same seeded generator
+// (costmap_seed/1 reseeds the thread's learner::Sampler), so pose for pose, to the bit.
+TEST_CASE("plan_table and examples/set_table.pl set the same table for a seed") {
+  auto& g = structured();
+  const std::vector<std::string> objects = {"bowl", "spoon", "cup"};
+  placekb::learner::CostmapEngine engine(g.store);
+  lr::Sampler sampler(7);
+  const auto cpp = lr::plan_table(engine, generator_key(), 4, objects, sampler);
+
+  placekb::test::TempDir dir("planner_agree");
+  const std::string out = dir.file("plan.txt");
+  const std::string goal = fmt::format(
+      "use_module(library(placekb)), use_module('{}/examples/set_table'), "
+      "placekb_open('{}', [read_only(true)]), costmap_seed(7), "
+      "set_table:set_table(4, [bowl, spoon, cup], [], Plan), "
+      "forall(member(step(R, O, P), Plan), "
+      "  ( P = pose(X, Y, Yaw) -> format('~w ~w ~17e ~17e ~17e~n', [R, O, X, Y, Yaw]) "
+      "  ; format('~w ~w none~n', [R, O]) )), halt",
+      PLACEKB_SOURCE_DIR, g.dir.file("store.db"));
+  const char* swipl =
+      std::getenv("PLACEKB_SWIPL") ? std::getenv("PLACEKB_SWIPL") : "/usr/bin/swipl";
+  const int rc = placekb::test::run(
+      {swipl, "-q", "-p", std::string("library=") + PLACEKB_SOURCE_DIR + "/prolog", "-p",
+       std::string("foreign=") + PLACEKB_BUILD_DIR + "/lib", "-g", goal, "-t", "halt(1)"},
+      out);
+  const std::string text = placekb::test::slurp(out);
+  INFO("swipl exit " << rc << ":\n" << text);
+  REQUIRE(rc == 0);
+
+  std::istringstream lines(text);
+  size_t i = 0;
+  for (std::string line; std::getline(lines, line); ++i) {
+    REQUIRE(i < cpp.size());
+    std::istringstream f(line);
+    int round = 0;
+    std::string name, x;
+    f >> round >> name >> x;
+    INFO("step " << i << ": " << line);
+    CHECK(round == cpp[i].round + 1);  // set_table.pl counts rounds from 1
+    CHECK(name == cpp[i].name);
+    REQUIRE((x != "none") == cpp[i].placed);
+    if (x == "none") continue;
+    double y = 0, yaw = 0;
+    f >> y >> yaw;
+    CHECK(std::stod(x) == cpp[i].pose.x);
+    CHECK(y == cpp[i].pose.y);
+    CHECK(yaw == cpp[i].pose.yaw);
+  }
+  CHECK(i == cpp.size());
 }

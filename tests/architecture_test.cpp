@@ -1,0 +1,118 @@
+// The layering of docs/architecture.md, checked against the code: every `#include "X/..."`
+// of a project folder's source must name a folder that the table between the markers
+// `<!-- layers -->` and `<!-- /layers -->` allows for it. The table is the source of
+// truth, so moving a dependency means editing the document, in the same change.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Folder -> the folders it may include, from the document's layer table. Each row is
+// `| folder | may include |`, the second cell a comma-separated list or a dash.
+std::map<std::string, std::set<std::string>> read_layers(const std::string& doc) {
+  const auto begin = doc.find("<!-- layers -->");
+  const auto end = doc.find("<!-- /layers -->");
+  REQUIRE(begin != std::string::npos);
+  REQUIRE(end != std::string::npos);
+  std::map<std::string, std::set<std::string>> layers;
+  std::istringstream rows(doc.substr(begin, end - begin));
+  const std::regex row(R"(^\|\s*`?([a-z_]+)/?`?\s*\|\s*([^|]*)\|)");
+  const std::regex word(R"([a-z_]+)");
+  for (std::string line; std::getline(rows, line);) {
+    std::smatch m;
+    if (!std::regex_search(line, m, row)) continue;
+    if (m[1] == "folder") continue;  // the header row
+    std::set<std::string>& allowed = layers[m[1]];
+    const std::string cell = m[2];
+    for (auto it = std::sregex_iterator(cell.begin(), cell.end(), word);
+         it != std::sregex_iterator(); ++it)
+      allowed.insert(it->str());
+  }
+  return layers;
+}
+
+struct Violation {
+  std::string file;
+  int line;
+  std::string include;
+};
+
+}  // namespace
+
+TEST_CASE("every #include follows the layers of docs/architecture.md", "[architecture]") {
+  const fs::path src = PLACEKB_SOURCE_DIR;
+  const auto layers = read_layers(read_file(src / "docs/architecture.md"));
+  // The library and program folders; tests, bench and fuzz may include anything.
+  for (const char* f :
+       {"base", "db", "ingest", "reasoner", "learner", "generator", "prolog", "cli"})
+    REQUIRE(layers.count(f) == 1);
+
+  const std::regex include(R"(^\s*#\s*include\s*"([a-z_]+)/[^"]+")");
+  std::vector<Violation> bad;
+  int checked = 0;
+  for (const auto& [folder, allowed] : layers) {
+    if (!fs::is_directory(src / folder)) continue;
+    for (const auto& e : fs::recursive_directory_iterator(src / folder)) {
+      const auto ext = e.path().extension();
+      if (ext != ".cpp" && ext != ".h") continue;
+      std::ifstream in(e.path());
+      int n = 0;
+      for (std::string line; std::getline(in, line);) {
+        ++n;
+        std::smatch m;
+        if (!std::regex_search(line, m, include)) continue;
+        const std::string target = m[1];
+        if (!layers.count(target)) continue;  // not a project folder (e.g. catch2/)
+        ++checked;
+        if (target != folder && !allowed.count(target))
+          bad.push_back({fs::relative(e.path(), src).string(), n, line});
+      }
+    }
+  }
+  CHECK(checked > 100);  // the walk saw the tree, not an empty directory
+  for (const auto& v : bad) UNSCOPED_INFO(fmt::format("{}:{}: {}", v.file, v.line, v.include));
+  CHECK(bad.empty());
+}
+
+TEST_CASE("the layer table itself has no cycle", "[architecture]") {
+  const auto layers = read_layers(read_file(fs::path(PLACEKB_SOURCE_DIR) / "docs/architecture.md"));
+  // Depth-first search for a back edge.
+  std::map<std::string, int> state;  // 0 new, 1 on the stack, 2 done
+  std::vector<std::string> cycle;
+  std::function<bool(const std::string&)> visit = [&](const std::string& f) {
+    state[f] = 1;
+    for (const auto& g : layers.at(f)) {
+      if (!layers.count(g)) continue;
+      if (state[g] == 1 || (state[g] == 0 && visit(g))) {
+        cycle.push_back(g);
+        return true;
+      }
+    }
+    state[f] = 2;
+    return false;
+  };
+  for (const auto& [f, _] : layers)
+    if (state[f] == 0 && visit(f)) cycle.push_back(f);
+  INFO(fmt::format("cycle through {}", fmt::join(cycle, " <- ")));
+  CHECK(cycle.empty());
+}
