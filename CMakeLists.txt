@@ -9,7 +9,18 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the libraries also go into the swipl foreign .so
 
-option(PLACEKB_WERROR "Treat warnings as errors" ON)
+# pack_install (pack.pl) runs this build with SWIPL_PACK_VERSION set: it then builds only
+# what library(placekb) needs (the libraries and placekb4pl.so, no CLI, tests or
+# benchmarks, so its test step finds no CTestTestfile), and warnings are not errors on a
+# user's compiler. tests/pack_install_test.sh checks that such a build has no warning.
+if(DEFINED ENV{SWIPL_PACK_VERSION})
+  set(PLACEKB_PACK_BUILD ON)
+  set(PLACEKB_WERROR_DEFAULT OFF)
+else()
+  set(PLACEKB_PACK_BUILD OFF)
+  set(PLACEKB_WERROR_DEFAULT ON)
+endif()
+option(PLACEKB_WERROR "Treat warnings as errors" ${PLACEKB_WERROR_DEFAULT})
 option(PLACEKB_SANITIZE "Build with ASan + UBSan" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -30,8 +41,10 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(simdjson REQUIRED)
 find_package(Threads REQUIRED)
-find_package(Catch2 2 REQUIRED)
-find_package(benchmark QUIET)
+if(NOT PLACEKB_PACK_BUILD)
+  find_package(Catch2 2 REQUIRED)
+  find_package(benchmark QUIET)
+endif()
 
 find_program(SWIPL swipl REQUIRED)
 execute_process(COMMAND ${SWIPL} --dump-runtime-variables
@@ -52,8 +65,11 @@ add_subdirectory(db)
 add_subdirectory(ingest)
 add_subdirectory(reasoner)
 add_subdirectory(learner)
-add_subdirectory(generator)
 add_subdirectory(prolog)
+if(PLACEKB_PACK_BUILD)
+  return()
+endif()
+add_subdirectory(generator)
 add_subdirectory(cli)
 if(PLACEKB_FUZZ)  # libFuzzer targets, clang only (fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)

@@ -100,9 +100,12 @@ EpisodeResult::Status Writer::begin(const Episode& ep, const EpisodeSource& src,
   if (per_episode_txn_) txn_.emplace(store_);
   if (existing) delete_.bind(1, *existing).run();
 
-  std::string sources = "[" + json_string(src.event_path);
-  if (!src.raw_path.empty()) sources += "," + json_string(src.raw_path);
-  sources += "]";
+  // fmt, not "[" + std::string: g++ 12 at -O3 (the pack's Release build) reports a false
+  // -Wrestrict inside std::string's operator+ here (GCC bug 105329).
+  const std::string sources =
+      src.raw_path.empty()
+          ? fmt::format("[{}]", json_string(src.event_path))
+          : fmt::format("[{},{}]", json_string(src.event_path), json_string(src.raw_path));
   // Until finish() stores the real hash, the row carries one that matches no content.
   insert_episode_
       .bind_all(ep.name, src.kitchen, src.human, src.context, src.table, ep.start, ep.end, sources,

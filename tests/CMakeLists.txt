@@ -56,3 +56,8 @@ foreach(src ${PLACEKB_PLUNIT_SOURCES})
   set_tests_properties(plunit_${name} PROPERTIES SKIP_RETURN_CODE 77
     ENVIRONMENT "PLACEKB_SHARED_DATA=${PLACEKB_SHARED_DATA};PLACEKB_BUILD_DIR=${CMAKE_BINARY_DIR};PLACEKB_SOURCE_DIR=${CMAKE_SOURCE_DIR};${PLACEKB_PLUNIT_PRELOAD}")
 endforeach()
+
+# Installs the checkout as a SWI-Prolog pack (pack_install from a file:// URL, offline),
+# attaches it and runs a query through it (issue 15).
+add_test(NAME pack_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pack_install_test.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(pack_install PROPERTIES TIMEOUT 1200)
