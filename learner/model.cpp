@@ -98,6 +98,22 @@ std::vector<Relation> load_relations(const db::Store& store, const Key& key,
   return out;
 }
 
+std::vector<Relation> load_relations(const db::Store& store) {
+  auto st = store.prepare(
+      "SELECT kitchen, human, context, table_name, type_a, comp_a, type_b, comp_b, distance "
+      "FROM model_relations ORDER BY kitchen, human, context, table_name, type_a, comp_a, type_b");
+  std::vector<Relation> out;
+  while (st.step()) {
+    out.push_back({{st.text(0), st.text(1), st.text(2), st.text(3)},
+                   st.text(4),
+                   static_cast<int>(st.int64(5)),
+                   st.text(6),
+                   static_cast<int>(st.int64(7)),
+                   st.real(8)});
+  }
+  return out;
+}
+
 std::vector<Key> stored_keys(const db::Store& store) {
   auto st = store.prepare(
       "SELECT DISTINCT kitchen, human, context, table_name FROM models "

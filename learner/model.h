@@ -68,6 +68,8 @@ std::vector<Model> load_models(const db::Store& store);  // every model, by key/
 std::vector<Relation> load_relations(const db::Store& store, const Key& key,
                                      const std::string& type_a, const std::string& type_b);
 std::vector<Key> stored_keys(const db::Store& store);  // keys that have at least one model
+// Every relation, by key, type_a, comp_a, type_b.
+std::vector<Relation> load_relations(const db::Store& store);
 
 // Writing. Replaces the model of (key, type, role) with its components.
 // REQUIRES: the caller holds a transaction when several writes must land together.
