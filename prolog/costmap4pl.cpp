@@ -10,8 +10,6 @@
 //   Components = [component(I, W, mean(X,Y), cov(XX,XY,YY), yaw(Mu,Kappa)), ...]
 //   Grid       = grid(OriginX, OriginY, Resolution, Cols, Rows, RowLists), row 0 = lowest y,
 //                or `none` with grid(false) and for an empty costmap.
-#include <fmt/format.h>
-
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -19,12 +17,14 @@
 #include "learner/costmap.h"
 #include "learner/grid.h"
 #include "learner/sampling.h"
+#include "prolog/pl_install.h"
 #include "prolog/pl_support.h"
+#include "prolog/store4pl.h"
+
+namespace placekb::pl {
 
 namespace {
 
-using namespace placekb;
-using namespace placekb::pl;
 using learner::Component;
 
 // ---- per-thread state ------------------------------------------------------------
@@ -46,52 +46,7 @@ learner::CostmapEngine& engine() {
   return *tl_engine.engine;
 }
 
-// ---- errors ----------------------------------------------------------------------
-
-// error(existence_error(Kind, Culprit), context(placekb:Name/Arity, Message)).
-[[noreturn]] void existence(const char* kind, term_t culprit, const char* name, int arity,
-                            std::string_view message) {
-  term_t ex = PL_new_term_ref();
-  if (ex &&
-      PL_unify_term(ex, PL_FUNCTOR_CHARS, "error", 2, PL_FUNCTOR_CHARS, "existence_error", 2,
-                    PL_CHARS, kind, PL_TERM, culprit, PL_FUNCTOR_CHARS, "context", 2,
-                    PL_FUNCTOR_CHARS, ":", 2, PL_CHARS, "placekb", PL_FUNCTOR_CHARS, "/", 2,
-                    PL_CHARS, name, PL_INT, arity, PL_UTF8_STRING, std::string(message).c_str()))
-    PL_raise_exception(ex);
-  throw Raised{};
-}
-
 // ---- reading terms ---------------------------------------------------------------
-
-functor_t functor(const char* name, int arity) {
-  return PL_new_functor(PL_new_atom(name), arity);
-}
-
-term_t arg(int i, term_t t) {
-  term_t a = PL_new_term_ref();
-  if (!a || !PL_get_arg(i, t, a)) throw Raised{};
-  return a;
-}
-
-// Calls f(head) for each element of a proper list; type_error(list, T) otherwise.
-template <class F>
-void for_each(term_t list, F&& f) {
-  // Rejects cyclic and partial lists before walking: the walk would not terminate.
-  if (PL_skip_list(list, 0, nullptr) != PL_LIST) throw_type_error("list", list);
-  term_t tail = PL_copy_term_ref(list);
-  term_t head = PL_new_term_ref();
-  while (PL_get_list(tail, head, tail)) f(head);
-  if (!PL_get_nil(tail)) throw_type_error("list", list);
-}
-
-std::string atom_text(term_t t, const char* domain) {
-  if (PL_is_variable(t)) {
-    PL_instantiation_error(t);
-    throw Raised{};
-  }
-  if (!PL_is_atom(t) && !PL_is_string(t)) throw_type_error(domain, t);
-  return get_text(t);
-}
 
 struct Options {
   learner::KeyFilter key;
@@ -102,121 +57,76 @@ struct Options {
   bool grid = true;
 };
 
+// placed(Type, X, Y)
 learner::PlacedObject get_placed(term_t p) {
-  static const functor_t f = functor("placed", 3);
-  if (!PL_is_functor(p, f)) throw_type_error("placed", p);
-  term_t t = arg(1, p), x = arg(2, p), y = arg(3, p);
-  if (PL_is_variable(t) || PL_is_variable(x) || PL_is_variable(y)) {
-    PL_instantiation_error(p);
-    throw Raised{};
-  }
-  double xv = 0, yv = 0;
-  if (!PL_get_float(x, &xv)) throw_type_error("number", x);
-  if (!PL_get_float(y, &yv)) throw_type_error("number", y);
-  std::string type;
-  if (PL_is_atom(t) || PL_is_string(t) || PL_is_functor(t, functor(":", 2)))
-    type = get_type(t);
-  else
-    throw_type_error("type_name", t);
-  return {std::move(type), xv, yv};
+  static const functor_t f_placed = functor("placed", 3);
+  if (!PL_is_functor(p, f_placed)) throw_type_error("placed", p);
+  term_t t = get_arg(1, p), x = get_arg(2, p), y = get_arg(3, p);
+  require_bound(t);
+  require_bound(x);
+  require_bound(y);
+  const double xv = get_number(x), yv = get_number(y);
+  return {get_type(t), xv, yv};
 }
 
+// The options of placement_costmap/3; symbolic_location/3 reads the first five only.
 Options get_options(term_t list, bool query_options) {
+  enum { kKitchen, kHuman, kContext, kTable, kRole, kPlaced, kResolution, kWeights, kGrid };
+  static const OptionNames costmap_names{"kitchen", "human",      "context", "table", "role",
+                                         "placed",  "resolution", "weights", "grid"};
+  static const OptionNames location_names{"kitchen", "human", "context", "table", "role"};
+  const OptionValues v = read_options(list, query_options ? costmap_names : location_names);
   Options o;
-  static const functor_t f_kitchen = functor("kitchen", 1), f_human = functor("human", 1),
-                         f_context = functor("context", 1), f_table = functor("table", 1),
-                         f_role = functor("role", 1), f_placed = functor("placed", 1),
-                         f_resolution = functor("resolution", 1), f_weights = functor("weights", 1),
-                         f_grid = functor("grid", 1), f_eq = functor("=", 2);
-  if (PL_is_variable(list)) {
-    PL_instantiation_error(list);
-    throw Raised{};
+  if (v.has(kKitchen)) o.key.kitchen = get_text(v[kKitchen]);
+  if (v.has(kHuman)) o.key.human = get_text(v[kHuman]);
+  if (v.has(kContext)) o.key.context = get_text(v[kContext]);
+  if (v.has(kTable)) o.key.table = get_text(v[kTable]);
+  if (v.has(kRole)) {
+    const std::string r = get_text(v[kRole]);
+    if (r != "storage" && r != "destination") throw_domain_error("placekb_role", v[kRole]);
+    o.role = learner::parse_role(r);
   }
-  for_each(list, [&](term_t opt) {
-    term_t v;
-    functor_t f;
-    if (PL_is_functor(opt, f_eq)) {  // Name = Value, as library(option) accepts
-      term_t n = arg(1, opt);
-      atom_t name;
-      if (!PL_get_atom(n, &name)) throw_type_error("option", opt);
-      f = PL_new_functor(name, 1);
-      v = arg(2, opt);
-    } else if (PL_get_functor(opt, &f) && PL_functor_arity(f) == 1) {
-      v = arg(1, opt);
-    } else {
-      throw_type_error("option", opt);
-    }
-    if (f == f_kitchen)
-      o.key.kitchen = atom_text(v, "atom");
-    else if (f == f_human)
-      o.key.human = atom_text(v, "atom");
-    else if (f == f_context)
-      o.key.context = atom_text(v, "atom");
-    else if (f == f_table)
-      o.key.table = atom_text(v, "atom");
-    else if (f == f_role) {
-      const std::string r = atom_text(v, "atom");
-      if (r != "storage" && r != "destination") throw_domain_error("placekb_role", v);
-      o.role = learner::parse_role(r);
-    } else if (!query_options) {
-      return;  // symbolic_location/3 ignores costmap options
-    } else if (f == f_placed) {
-      if (PL_is_variable(v)) {
-        PL_instantiation_error(v);
-        throw Raised{};
-      }
-      for_each(v, [&](term_t p) { o.placed.push_back(get_placed(p)); });
-    } else if (f == f_resolution) {
-      double r = 0;
-      if (!PL_get_float(v, &r)) throw_type_error("number", v);
-      if (!(r > 0) || !std::isfinite(r)) throw_domain_error("positive_number", v);
-      o.resolution = r;
-    } else if (f == f_weights) {
-      const std::string w = atom_text(v, "atom");
-      if (w != "learned" && w != "uniform") throw_domain_error("placekb_weights", v);
-      o.weights = learner::parse_weights(w);
-    } else if (f == f_grid) {
-      o.grid = get_bool(v);
-    }
-    // Unknown options are ignored, as SWI-Prolog's option lists are.
-  });
+  if (!query_options) return o;
+  if (v.has(kPlaced)) {
+    for_each_element(v[kPlaced], [&](term_t p) { o.placed.push_back(get_placed(p)); });
+  }
+  if (v.has(kResolution)) {
+    const double r = get_number(v[kResolution]);
+    if (!(r > 0) || !std::isfinite(r)) throw_domain_error("positive_number", v[kResolution]);
+    o.resolution = r;
+  }
+  if (v.has(kWeights)) {
+    const std::string w = get_text(v[kWeights]);
+    if (w != "learned" && w != "uniform") throw_domain_error("placekb_weights", v[kWeights]);
+    o.weights = learner::parse_weights(w);
+  }
+  if (v.has(kGrid)) o.grid = get_bool(v[kGrid]);
   return o;
 }
 
-double get_num(term_t t) {
-  double v = 0;
-  if (!PL_get_float(t, &v)) throw_type_error("number", t);
-  return v;
-}
-
-// Components from a Costmap term (or a bare component list).
+// The components of a Costmap term; *grid_out (when given) is its Grid argument.
 std::vector<Component> get_components(term_t costmap, term_t* grid_out = nullptr) {
   static const functor_t f_costmap = functor("costmap", 2), f_comp = functor("component", 5),
                          f_mean = functor("mean", 2), f_cov = functor("cov", 3),
                          f_yaw = functor("yaw", 2);
-  if (PL_is_variable(costmap)) {
-    PL_instantiation_error(costmap);
-    throw Raised{};
-  }
+  require_bound(costmap);
   if (!PL_is_functor(costmap, f_costmap)) throw_type_error("placekb_costmap", costmap);
-  if (grid_out) *grid_out = arg(2, costmap);
+  if (grid_out) *grid_out = get_arg(2, costmap);
   std::vector<Component> out;
-  for_each(arg(1, costmap), [&](term_t c) {
+  for_each_element(get_arg(1, costmap), [&](term_t c) {
     if (!PL_is_functor(c, f_comp)) throw_type_error("placekb_component", c);
     Component k;
-    int64_t index = 0;
-    if (!PL_get_int64(arg(1, c), &index)) throw_type_error("integer", arg(1, c));
-    k.index = static_cast<int>(index);
-    k.weight = get_num(arg(2, c));
-    term_t mean = arg(3, c), cov = arg(4, c), yaw = arg(5, c);
+    k.index = static_cast<int>(get_int64(get_arg(1, c)));
+    k.weight = get_number(get_arg(2, c));
+    term_t mean = get_arg(3, c), cov = get_arg(4, c), yaw = get_arg(5, c);
     if (!PL_is_functor(mean, f_mean)) throw_type_error("placekb_mean", mean);
     if (!PL_is_functor(cov, f_cov)) throw_type_error("placekb_cov", cov);
     if (!PL_is_functor(yaw, f_yaw)) throw_type_error("placekb_yaw", yaw);
-    k.mean = {get_num(arg(1, mean)), get_num(arg(2, mean))};
-    const double xy = get_num(arg(2, cov));
-    k.cov << get_num(arg(1, cov)), xy, xy, get_num(arg(3, cov));
-    k.yaw_mu = get_num(arg(1, yaw));
-    k.yaw_kappa = get_num(arg(2, yaw));
+    k.mean = {get_number(get_arg(1, mean)), get_number(get_arg(2, mean))};
+    const double xy = get_number(get_arg(2, cov));
+    k.cov << get_number(get_arg(1, cov)), xy, xy, get_number(get_arg(3, cov));
+    k.yaw_mu = get_number(get_arg(1, yaw));
+    k.yaw_kappa = get_number(get_arg(2, yaw));
     out.push_back(k);
   });
   return out;
@@ -267,34 +177,35 @@ bool unify_pose(term_t t, const learner::Pose& p) {
 }
 
 // Runs an engine call; NotFound (unknown type, no model) becomes
-// existence_error(placekb_type, Type) with the engine's message as context.
+// existence_error(placekb_type, Type) with the engine's message in the context.
 template <class F>
-auto with_type_errors(term_t type_term, const char* name, int arity, F&& f) {
+auto with_type_errors(term_t type_term, F&& f) {
   try {
     return f();
   } catch (const Error& e) {
     if (e.kind() != Error::Kind::NotFound || std::strstr(e.what(), "learned models")) throw;
-    existence("placekb_type", type_term, name, arity, e.what());
+    throw_existence_error("placekb_type", type_term, e.what());
   }
 }
 
 // ---- the predicates --------------------------------------------------------------
 
 // placement_costmap(+Type, +Options, -Costmap)
-foreign_t pl_placement_costmap(term_t a0, int, control_t) {
-  return guarded([&]() -> bool {
+foreign_t pl_placement_costmap(term_t a0, int, control_t ctx) {
+  return guarded(ctx, [&]() -> bool {
     const std::string type = get_type(a0);
     const Options o = get_options(a0 + 1, true);
     auto& e = engine();
-    learner::Costmap cm = with_type_errors(a0, "placement_costmap", 3, [&] {
+    learner::Costmap cm = with_type_errors(a0, [&] {
       return e.query({type, e.resolve_key(o.key), o.role, o.placed, o.weights});
     });
     term_t comps = PL_new_term_ref(), grid = PL_new_term_ref(), out = PL_new_term_ref();
     if (!check(put_components(comps, cm.components))) return false;
     if (o.grid && !cm.components.empty()) {
       if (!check(put_grid(grid, learner::make_grid(cm, o.resolution)))) return false;
-    } else if (!check(PL_put_atom_chars(grid, "none"))) {
-      return false;
+    } else {
+      static const atom_t a_none = atom("none");
+      PL_put_atom(grid, a_none);
     }
     static const functor_t f_costmap = functor("costmap", 2);
     if (!check(PL_cons_functor(out, f_costmap, comps, grid))) return false;
@@ -303,22 +214,21 @@ foreign_t pl_placement_costmap(term_t a0, int, control_t) {
 }
 
 // symbolic_location(+Type, +Options, -Location)
-foreign_t pl_symbolic_location(term_t a0, int, control_t) {
-  return guarded([&]() -> bool {
+foreign_t pl_symbolic_location(term_t a0, int, control_t ctx) {
+  return guarded(ctx, [&]() -> bool {
     const std::string type = get_type(a0);
     const Options o = get_options(a0 + 1, false);
     auto& e = engine();
-    const std::string loc = with_type_errors(a0, "symbolic_location", 3, [&] {
-      return e.symbolic_location(type, e.resolve_key(o.key), o.role);
-    });
+    const std::string loc = with_type_errors(
+        a0, [&] { return e.symbolic_location(type, e.resolve_key(o.key), o.role); });
     return unify_atom(a0 + 2, loc);
   });
 }
 
 // costmap_sample(+Costmap, -pose(X, Y, Yaw)): one pose from the thread's sampler; fails
 // for an empty costmap.
-foreign_t pl_costmap_sample(term_t a0, int, control_t) {
-  return guarded([&]() -> bool {
+foreign_t pl_costmap_sample(term_t a0, int, control_t ctx) {
+  return guarded(ctx, [&]() -> bool {
     const auto cs = get_components(a0);
     if (cs.empty()) return false;
     return unify_pose(a0 + 1, tl_sampler.sample(cs));
@@ -326,8 +236,8 @@ foreign_t pl_costmap_sample(term_t a0, int, control_t) {
 }
 
 // costmap_samples(+Costmap, +N, -Poses): N poses ([] for an empty costmap).
-foreign_t pl_costmap_samples(term_t a0, int, control_t) {
-  return guarded([&]() -> bool {
+foreign_t pl_costmap_samples(term_t a0, int, control_t ctx) {
+  return guarded(ctx, [&]() -> bool {
     const auto cs = get_components(a0);
     const int64_t n = get_int64(a0 + 1);
     if (n < 0) throw_domain_error("not_less_than_zero", a0 + 1);
@@ -343,8 +253,8 @@ foreign_t pl_costmap_samples(term_t a0, int, control_t) {
 }
 
 // costmap_seed(+Seed): reseeds this thread's sampler (deterministic samples afterwards).
-foreign_t pl_costmap_seed(term_t a0, int, control_t) {
-  return guarded([&]() -> bool {
+foreign_t pl_costmap_seed(term_t a0, int, control_t ctx) {
+  return guarded(ctx, [&]() -> bool {
     const int64_t s = get_int64(a0);
     tl_sampler.seed(static_cast<uint64_t>(s));
     return true;
@@ -360,11 +270,11 @@ struct PeakCache {
 };
 thread_local PeakCache tl_peak;
 
+// REQUIRES: grid is a grid/6 term.
 double grid_peak(const std::vector<Component>& cs, term_t grid) {
-  static const functor_t f_grid = functor("grid", 6);
-  if (!PL_is_functor(grid, f_grid)) throw_type_error("placekb_grid", grid);
-  const double ox = get_num(arg(1, grid)), oy = get_num(arg(2, grid)), res = get_num(arg(3, grid));
-  const int64_t cols = get_int64(arg(4, grid)), rows = get_int64(arg(5, grid));
+  const double ox = get_number(get_arg(1, grid)), oy = get_number(get_arg(2, grid)),
+               res = get_number(get_arg(3, grid));
+  const int64_t cols = get_int64(get_arg(4, grid)), rows = get_int64(get_arg(5, grid));
   std::vector<double> key{ox, oy, res, static_cast<double>(cols), static_cast<double>(rows)};
   for (const auto& c : cs) {
     key.insert(key.end(), {static_cast<double>(c.index), c.weight, c.mean.x(), c.mean.y(),
@@ -379,15 +289,16 @@ double grid_peak(const std::vector<Component>& cs, term_t grid) {
 }
 
 // costmap_value(+Costmap, +X, +Y, -Value)
-foreign_t pl_costmap_value(term_t a0, int, control_t) {
-  return guarded([&]() -> bool {
+foreign_t pl_costmap_value(term_t a0, int, control_t ctx) {
+  return guarded(ctx, [&]() -> bool {
     term_t grid = 0;
     const auto cs = get_components(a0, &grid);
-    const double x = get_num(a0 + 1), y = get_num(a0 + 2);
+    const double x = get_number(a0 + 1), y = get_number(a0 + 2);
     learner::Costmap cm;
     cm.components = cs;
     double v = 0;
-    if (PL_is_functor(grid, functor("grid", 6))) {
+    static const functor_t f_grid = functor("grid", 6);
+    if (PL_is_functor(grid, f_grid)) {
       const double peak = grid_peak(cs, grid);
       v = peak > 0 ? std::min(1.0, learner::mixture_density(cs, {x, y}) / peak) : 0.0;
     } else {
@@ -399,14 +310,15 @@ foreign_t pl_costmap_value(term_t a0, int, control_t) {
 
 }  // namespace
 
-extern "C" void placekb_install_costmap() {
-  auto reg = [](const char* name, int arity, pl_function_t f) {
-    PL_register_foreign_in_module("placekb", name, arity, f, PL_FA_VARARGS);
-  };
-  reg("placement_costmap", 3, reinterpret_cast<pl_function_t>(pl_placement_costmap));
-  reg("symbolic_location", 3, reinterpret_cast<pl_function_t>(pl_symbolic_location));
-  reg("costmap_sample", 2, reinterpret_cast<pl_function_t>(pl_costmap_sample));
-  reg("costmap_samples", 3, reinterpret_cast<pl_function_t>(pl_costmap_samples));
-  reg("costmap_value", 4, reinterpret_cast<pl_function_t>(pl_costmap_value));
-  reg("costmap_seed", 1, reinterpret_cast<pl_function_t>(pl_costmap_seed));
+void install_costmap() {
+  register_predicates({
+      {"placement_costmap", 3, pl_placement_costmap, kDet},
+      {"symbolic_location", 3, pl_symbolic_location, kDet},
+      {"costmap_sample", 2, pl_costmap_sample, kDet},
+      {"costmap_samples", 3, pl_costmap_samples, kDet},
+      {"costmap_value", 4, pl_costmap_value, kDet},
+      {"costmap_seed", 1, pl_costmap_seed, kDet},
+  });
 }
+
+}  // namespace placekb::pl

@@ -22,10 +22,18 @@
             supported_by/4,             % ?Object, ?Surface, ?Start, ?End
             actor_pose/4,               % +Episode, +Actor, +Time, -Pose
             actor_traj/6,               % +Episode, +Actor, +Start, +End, +DT, -Poses
-            placement/6                 % ?Episode, ?Object, ?Type, -Storage, -Destination, ?Arm
+            % placements and learned knowledge
+            placement/6,                % ?Episode, ?Object, ?Type, -Storage, -Destination, ?Arm
+            placekb_learn/1,            % +Options
+            placement_component/7,      % ?Key, ?Role, ?Index, ?Weight, ?Mean, ?Cov, ?Yaw
+            placement_relation/5,       % ?Key, ?TypeA, ?CompA, ?TypeB, ?CompB
+            symbolic_location/3,        % +Type, +Options, -Location
+            placement_costmap/3,        % +Type, +Options, -Costmap
+            costmap_sample/2,           % +Costmap, -Pose
+            costmap_samples/3,          % +Costmap, +N, -Poses
+            costmap_value/4,            % +Costmap, +X, +Y, -Value
+            costmap_seed/1              % +Seed
           ]).
-:- use_module(library(option)).
-:- use_module(library(error)).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 
@@ -66,33 +74,17 @@ Conventions:
   - All predicates use the *current store* (placekb_open/1,2 sets it). Without one
     they raise existence_error(placekb_store, current).
   - Errors are ISO-style: type_error/2, domain_error/2, existence_error/2,
-    permission_error/3, or error(placekb_error(Message), _).
+    permission_error/3, or error(placekb_error(Message), _). The context is
+    context(placekb:Name/Arity, Message) of the foreign predicate that raised it.
+  - Options are lists of Name(Value) (or Name = Value), read by the foreign side the
+    way library(option) reads them: the first occurrence of an option wins, options of
+    other names are ignored. An element that is no option raises
+    type_error(option, Element); a partial or cyclic list type_error(list, List).
   - Each Prolog thread reads through its own SQLite connection to the current store,
     opened on first use, so threads query in parallel.
 */
 
 :- use_foreign_library(foreign(placekb4pl)).
-
-% Predicates that other foreign files (learn4pl.cpp, costmap4pl.cpp) may register in
-% this module; each is exported when the loaded foreign library defines it.
-optional_foreign(placekb_learn/1).
-optional_foreign(placement_component/7).
-optional_foreign(placement_relation/5).
-optional_foreign(symbolic_location/3).
-optional_foreign(placement_costmap/3).
-optional_foreign(costmap_sample/2).
-optional_foreign(costmap_samples/3).
-optional_foreign(costmap_value/4).
-optional_foreign(costmap_seed/1).
-
-export_optional_foreign :-
-    forall(( optional_foreign(Name/Arity),
-             functor(Head, Name, Arity),
-             predicate_property(placekb:Head, defined)
-           ),
-           export(placekb:Name/Arity)).
-
-:- export_optional_foreign.
 
 %!  placekb_learn(+Options) is det.
 %
@@ -174,20 +166,10 @@ export_optional_foreign :-
 %       placekb_close/1 and placekb_store_property/2.
 %
 %   `:memory:` is refused (domain_error): every thread has its own connection.
+%   placekb_open/2 is foreign (store4pl.cpp).
 
 placekb_open(File) :-
     placekb_open(File, []).
-
-placekb_open(File, Options) :-
-    must_be(list, Options),
-    must_be(text, File),
-    option(read_only(ReadOnly), Options, false),
-    must_be(boolean, ReadOnly),
-    '$placekb_open'(File, ReadOnly, Handle),
-    (   option(handle(H), Options)
-    ->  H = Handle
-    ;   true
-    ).
 
 %!  placekb_close is det.
 %
@@ -257,26 +239,9 @@ placekb_statistics(Statistic) :-
 %   Failed episodes under keep_going(true) are also printed as warnings.
 
 placekb_ingest(PathOrList, Options) :-
-    must_be(list, Options),
-    (   is_list(PathOrList)
-    ->  maplist(must_be(text), PathOrList),
-        Paths = PathOrList
-    ;   must_be(text, PathOrList),
-        Paths = [PathOrList]
-    ),
-    option(kitchen(K), Options, 'KITCHEN'), must_be(text, K),
-    option(human(H), Options, 'UNKNOWN'), must_be(text, H),
-    option(context(C), Options, 'UNKNOWN'), must_be(text, C),
-    option(table(T), Options, 'UNKNOWN'), must_be(text, T),
-    option(replace(Replace), Options, false), must_be(boolean, Replace),
-    option(keep_going(KeepGoing), Options, false), must_be(boolean, KeepGoing),
-    '$placekb_ingest'(Paths, K, H, C, T, Replace, KeepGoing, Report),
+    '$placekb_ingest'(PathOrList, Options, Report),   % ingest4pl.cpp
     forall(member(episode(Name, failed(Msg), _, _), Report),
-           print_message(warning, format("placekb: episode ~w skipped: ~w", [Name, Msg]))),
-    (   option(report(R), Options)
-    ->  R = Report
-    ;   true
-    ).
+           print_message(warning, format("placekb: episode ~w skipped: ~w", [Name, Msg]))).
 
 %!  ep_inst(?Episode) is nondet.
 %

@@ -1,0 +1,33 @@
+// Registration of the foreign predicates. Each foreign file registers its own predicates
+// in module placekb with its install_xxx(); install_placekb4pl() (prolog/placekb4pl.cpp),
+// which use_foreign_library/1 calls, calls them all. prolog/placekb.pl exports them.
+#pragma once
+
+#include <SWI-Prolog.h>
+
+#include <cstddef>
+#include <initializer_list>
+
+namespace placekb::pl {
+
+void install_store();    // store4pl.cpp: handles, current store, statistics
+void install_ingest();   // ingest4pl.cpp: placekb_ingest/2
+void install_knowrob();  // knowrob4pl.cpp: the KnowRob / knowrob_robcog queries, placement/6
+void install_learn();    // learn4pl.cpp: placekb_learn/1, learned components and relations
+void install_costmap();  // costmap4pl.cpp: placement queries, costmaps, sampling
+
+// Flags: every predicate takes its arguments as (term_t a0, int arity, control_t ctx).
+inline constexpr int kDet = PL_FA_VARARGS;
+inline constexpr int kNondet = PL_FA_VARARGS | PL_FA_NONDETERMINISTIC;
+
+struct ForeignPredicate {
+  const char* name;
+  size_t arity;
+  foreign_t (*function)(term_t, int, control_t);
+  int flags;
+};
+
+// Registers each predicate in module placekb.
+void register_predicates(std::initializer_list<ForeignPredicate> predicates);
+
+}  // namespace placekb::pl
