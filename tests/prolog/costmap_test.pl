@@ -168,7 +168,6 @@ test(costmap_value) :-
     costmap_value(M, 10.0, 10.0, V0),
     assertion(V0 =:= 0.0).
 
-% costmap_seed/1 is called module-qualified until library(placekb) exports it.
 test(sampling) :-
     placement_costmap(spoon, [placed([placed(bowl, -0.75, 1.06)]), grid(false)], M),
     costmap_seed(7), costmap_samples(M, 5, A),
@@ -213,6 +212,30 @@ test(bad_resolution, [error(domain_error(positive_number, 0), _)]) :-
 
 test(bad_weights, [error(domain_error(placekb_weights, heavy), _)]) :-
     placement_costmap(spoon, [weights(heavy)], _).
+
+% Booleans are true or false, as must_be(boolean, B) has them (on/off were accepted).
+test(grid_on_is_no_boolean, [error(type_error(boolean, on), _)]) :-
+    placement_costmap(spoon, [grid(on)], _).
+
+% The first occurrence of an option wins, as in library(option), and later ones are not
+% read (the last one won, and every one was checked).
+test(first_option_wins) :-
+    placement_costmap(spoon, [role(storage), grid(false)], Storage),
+    placement_costmap(spoon, [role(storage), role(destination), grid(false)], M),
+    assertion(M == Storage),
+    placement_costmap(spoon, [grid(false), resolution(0.5), resolution(0)], _).
+
+% A component index is an integer (a float such as 0.0 was accepted).
+test(component_index_float, [error(type_error(integer, 0.0), _)]) :-
+    costmap_sample(costmap([component(0.0, 1.0, mean(0, 0), cov(1, 0, 1), yaw(0, 1))], none), _).
+
+% Numbers: instantiation_error when unbound, type_error(number, X) otherwise.
+test(costmap_value_unbound, [error(instantiation_error, _)]) :-
+    costmap_value(costmap([component(0, 1.0, mean(0, 0), cov(1, 0, 1), yaw(0, 1))], none),
+                  _, 0, _).
+test(costmap_value_not_number, [error(type_error(number, a), _)]) :-
+    costmap_value(costmap([component(0, 1.0, mean(0, 0), cov(1, 0, 1), yaw(0, 1))], none),
+                  a, 0, _).
 
 :- end_tests(costmap).
 

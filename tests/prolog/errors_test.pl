@@ -47,6 +47,31 @@ test(ingest_option_type, [throws(error(type_error(boolean, 3), _))]) :-
 test(store_property_not_handle, [throws(error(type_error(placekb_store, foo), _))]) :-
     placekb_store_property(foo, _).
 
+% Option lists are read by one reader for every predicate (pl_support.h, read_options):
+% a partial list is a type_error(list, L) and an element that is no option a
+% type_error(option, E), for placekb_open/2 and placekb_ingest/2 too (their options
+% were read with library(option) before, which raised instantiation_error for a partial
+% list and ignored such elements).
+test(open_options_partial, [throws(error(type_error(list, [read_only(true)|_]), _))]) :-
+    placekb_open('/tmp/never.db', [read_only(true)|_]).
+test(open_options_not_option, [throws(error(type_error(option, foo), _))]) :-
+    placekb_open('/tmp/never.db', [foo]).
+test(ingest_options_partial, [throws(error(type_error(list, [replace(true)|_]), _))]) :-
+    placekb_ingest('/nonexistent', [replace(true)|_]).
+test(ingest_options_not_option, [throws(error(type_error(option, foo), _))]) :-
+    placekb_ingest('/nonexistent', [foo]).
+
+% One error shape: error(Formal, context(placekb:Name/Arity, Message)); the errors that
+% carry a message (here a placekb::Error from db::Store::open) had context(_, Message).
+test(error_context_names_predicate) :-
+    catch(placekb_open('/nonexistent/dir/x.db', [read_only(true)]), error(F, C), true),
+    assertion(F = existence_error(placekb_object, _)),
+    C = context(PI, Msg),
+    assertion(PI == placekb:placekb_open/2),
+    assertion(string(Msg)),
+    catch(ep_inst(42), error(_, context(PI2, _)), true),
+    assertion(PI2 == placekb:ep_inst/1).
+
 % ---- unknown names --------------------------------------------------------------------
 
 test(actor_pose_unknown_episode, [throws(error(existence_error(episode, nope), _))]) :-

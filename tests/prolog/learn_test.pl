@@ -83,4 +83,25 @@ test(bad_option, [error(domain_error(_, _))]) :-
 test(bic_refits_destinations, [R == learn_report(10, 10, 0)]) :-
     placekb_learn([criterion(bic), report(R)]).
 
+% Options are read as library(option) reads them (pl_support.h, read_options): Name =
+% Value counts, the first occurrence wins, an element that is no option or unbound is an
+% error. Before, Name = Value and such elements were ignored, the last occurrence won and
+% on/off were booleans.
+test(option_name_value, [error(domain_error(placekb_criterion, aic), _)]) :-
+    placekb_learn([criterion = aic]).
+test(option_not_option, [error(type_error(option, foo), _)]) :-
+    placekb_learn([foo]).
+test(option_unbound_element, [error(instantiation_error, _)]) :-
+    placekb_learn([_]).
+test(option_force_on, [error(type_error(boolean, on), _)]) :-
+    placekb_learn([force(on)]).
+test(first_option_wins, [R == learn_report(0, 20, 0)]) :-   % bic again: nothing to refit
+    placekb_learn([criterion(bic), criterion(aic), report(R)]).
+
+% Errors from placekb::Error name the predicate in their context (it was unbound).
+test(error_context, [C = context(placekb:placement_component/7, Msg)]) :-
+    catch(placement_component(_, shelf, _, _, _, _, _), error(_, C), true),
+    C = context(_, Msg),
+    assertion(string(Msg)).
+
 :- end_tests(learn).
