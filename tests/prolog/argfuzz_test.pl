@@ -1,7 +1,6 @@
-% Argument fuzz: every exported predicate of library(placekb) (the optional foreign ones
-% included when loaded) is called N times (default 2000 under ctest; PLACEKB_ARGFUZZ_N=10000
-% for the issue's long run) with random
-% terms: unbound, atoms, numbers, strings, compounds, partial and cyclic lists, cyclic
+% Argument fuzz: every exported predicate of library(placekb) is called N times (default
+% 2000 under ctest; PLACEKB_ARGFUZZ_N=10000 for the issue's long run) with random terms:
+% unbound, atoms, numbers, strings, compounds, partial and cyclic lists, cyclic
 % terms, huge lists. The process must not crash, and every exception must be an
 % error(Formal, Context) term with a bound Formal. Each call runs under a time limit and
 % at most a few solutions are asked for, so enumerations of the fixture stay short.
