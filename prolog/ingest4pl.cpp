@@ -23,18 +23,21 @@ std::vector<std::string> get_paths(term_t t) {
   return out;
 }
 
-const char* status_name(ingest::EpisodeResult::Status s) {
+// The status atom, 0 for Failed.
+atom_t status_atom(ingest::EpisodeResult::Status s) {
+  static const atom_t a_added = atom("added"), a_unchanged = atom("unchanged"),
+                      a_replaced = atom("replaced");
   switch (s) {
     case ingest::EpisodeResult::Status::Added:
-      return "added";
+      return a_added;
     case ingest::EpisodeResult::Status::Unchanged:
-      return "unchanged";
+      return a_unchanged;
     case ingest::EpisodeResult::Status::Replaced:
-      return "replaced";
+      return a_replaced;
     case ingest::EpisodeResult::Status::Failed:
       break;
   }
-  return nullptr;
+  return 0;
 }
 
 // Report = [episode(Name, Status, Events, Samples), ...], Status = added | unchanged |
@@ -45,8 +48,8 @@ bool unify_report(term_t t, const ingest::Report& report) {
   term_t head = PL_new_term_ref();
   term_t status = PL_new_term_ref();
   for (const auto& ep : report.episodes) {
-    if (const char* s = status_name(ep.status)) {
-      check(PL_put_atom_chars(status, s));
+    if (atom_t s = status_atom(ep.status)) {
+      PL_put_atom(status, s);
     } else {
       term_t msg = PL_new_term_ref();
       check(PL_put_chars(msg, PL_STRING | REP_UTF8, ep.error.size(), ep.error.data()));

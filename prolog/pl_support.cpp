@@ -88,12 +88,33 @@ term_t atom_term(std::string_view s) {
 
 // Formal(A, B) with atom A and term B; instantiation_error when B is unbound (SWI-Prolog
 // raises it for type and domain errors on unbound culprits).
-[[noreturn]] void raise_culprit_error(const char* formal, const char* what, term_t culprit) {
+[[noreturn]] void raise_culprit_error(functor_t formal, const char* what, term_t culprit) {
   if (PL_is_variable(culprit)) throw_instantiation_error();
   term_t f = new_term();
-  if (!PL_unify_term(f, PL_FUNCTOR_CHARS, formal, 2, PL_CHARS, what, PL_TERM, culprit))
-    throw Raised{};
+  if (!PL_unify_term(f, PL_FUNCTOR, formal, PL_CHARS, what, PL_TERM, culprit)) throw Raised{};
   raise_and_throw(f);
+}
+
+// The formal terms' functors.
+functor_t f_type_error() {
+  static const functor_t f = functor("type_error", 2);
+  return f;
+}
+functor_t f_domain_error() {
+  static const functor_t f = functor("domain_error", 2);
+  return f;
+}
+functor_t f_existence_error() {
+  static const functor_t f = functor("existence_error", 2);
+  return f;
+}
+functor_t f_permission_error() {
+  static const functor_t f = functor("permission_error", 3);
+  return f;
+}
+functor_t f_placekb_error() {
+  static const functor_t f = functor("placekb_error", 1);
+  return f;
 }
 
 }  // namespace
@@ -104,21 +125,22 @@ void require_bound(term_t t) {
 
 void throw_instantiation_error() {
   term_t f = new_term();
-  if (!PL_put_atom_chars(f, "instantiation_error")) throw Raised{};
+  static const atom_t a_instantiation_error = atom("instantiation_error");
+  PL_put_atom(f, a_instantiation_error);
   raise_and_throw(f);
 }
 
 void throw_type_error(const char* expected, term_t culprit) {
-  raise_culprit_error("type_error", expected, culprit);
+  raise_culprit_error(f_type_error(), expected, culprit);
 }
 
 void throw_domain_error(const char* domain, term_t culprit) {
-  raise_culprit_error("domain_error", domain, culprit);
+  raise_culprit_error(f_domain_error(), domain, culprit);
 }
 
 void throw_existence_error(const char* type, term_t culprit, std::string_view message) {
   term_t f = new_term();
-  if (!PL_unify_term(f, PL_FUNCTOR_CHARS, "existence_error", 2, PL_CHARS, type, PL_TERM, culprit))
+  if (!PL_unify_term(f, PL_FUNCTOR, f_existence_error(), PL_CHARS, type, PL_TERM, culprit))
     throw Raised{};
   raise_and_throw(f, message.empty() ? std::nullopt : std::optional(message));
 }
@@ -129,15 +151,15 @@ void throw_existence_error(const char* type, std::string_view name) {
 
 void throw_permission_error(const char* action, const char* type, term_t culprit) {
   term_t f = new_term();
-  if (!PL_unify_term(f, PL_FUNCTOR_CHARS, "permission_error", 3, PL_CHARS, action, PL_CHARS, type,
-                     PL_TERM, culprit))
+  if (!PL_unify_term(f, PL_FUNCTOR, f_permission_error(), PL_CHARS, action, PL_CHARS, type, PL_TERM,
+                     culprit))
     throw Raised{};
   raise_and_throw(f);
 }
 
 void throw_placekb_error(std::string_view message) {
   term_t f = new_term();
-  if (!PL_unify_term(f, PL_FUNCTOR_CHARS, "placekb_error", 1, PL_TERM, string_term(message)))
+  if (!PL_unify_term(f, PL_FUNCTOR, f_placekb_error(), PL_TERM, string_term(message)))
     throw Raised{};
   raise_and_throw(f, message);
 }
@@ -150,23 +172,22 @@ foreign_t raise_error(const Error& e) {
     int ok = 0;
     switch (e.kind()) {
       case Error::Kind::NotFound:
-        ok = PL_unify_term(f, PL_FUNCTOR_CHARS, "existence_error", 2, PL_CHARS, "placekb_object",
-                           PL_TERM, msg);
-        break;
-      case Error::Kind::InvalidArgument:
-        ok = PL_unify_term(f, PL_FUNCTOR_CHARS, "domain_error", 2, PL_CHARS, "placekb_argument",
-                           PL_TERM, msg);
-        break;
-      case Error::Kind::TypeMismatch:
-        ok = PL_unify_term(f, PL_FUNCTOR_CHARS, "type_error", 2, PL_CHARS, "placekb_value", PL_TERM,
+        ok = PL_unify_term(f, PL_FUNCTOR, f_existence_error(), PL_CHARS, "placekb_object", PL_TERM,
                            msg);
         break;
+      case Error::Kind::InvalidArgument:
+        ok = PL_unify_term(f, PL_FUNCTOR, f_domain_error(), PL_CHARS, "placekb_argument", PL_TERM,
+                           msg);
+        break;
+      case Error::Kind::TypeMismatch:
+        ok = PL_unify_term(f, PL_FUNCTOR, f_type_error(), PL_CHARS, "placekb_value", PL_TERM, msg);
+        break;
       case Error::Kind::Permission:
-        ok = PL_unify_term(f, PL_FUNCTOR_CHARS, "permission_error", 3, PL_CHARS, "access", PL_CHARS,
+        ok = PL_unify_term(f, PL_FUNCTOR, f_permission_error(), PL_CHARS, "access", PL_CHARS,
                            "placekb_store", PL_TERM, msg);
         break;
       default:
-        ok = PL_unify_term(f, PL_FUNCTOR_CHARS, "placekb_error", 1, PL_TERM, msg);
+        ok = PL_unify_term(f, PL_FUNCTOR, f_placekb_error(), PL_TERM, msg);
         break;
     }
     if (!ok) return FALSE;
