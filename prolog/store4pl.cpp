@@ -67,7 +67,7 @@ void Connection::refresh() {
 
 void Connection::unpin() {
   poses.release();
-  sqlite3_reset(pin.get());
+  pin.reset();
   pinned = false;
 }
 
