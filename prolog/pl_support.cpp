@@ -96,24 +96,15 @@ term_t atom_term(std::string_view s) {
 }
 
 // The formal terms' functors.
-functor_t f_type_error() {
-  static const functor_t f = functor("type_error", 2);
-  return f;
-}
-functor_t f_domain_error() {
-  static const functor_t f = functor("domain_error", 2);
-  return f;
-}
-functor_t f_existence_error() {
-  static const functor_t f = functor("existence_error", 2);
-  return f;
-}
-functor_t f_permission_error() {
-  static const functor_t f = functor("permission_error", 3);
-  return f;
-}
-functor_t f_placekb_error() {
-  static const functor_t f = functor("placekb_error", 1);
+struct Formals {
+  functor_t type_error = functor("type_error", 2);
+  functor_t domain_error = functor("domain_error", 2);
+  functor_t existence_error = functor("existence_error", 2);
+  functor_t permission_error = functor("permission_error", 3);
+  functor_t placekb_error = functor("placekb_error", 1);
+};
+const Formals& formals() {
+  static const Formals f;
   return f;
 }
 
@@ -131,16 +122,16 @@ void throw_instantiation_error() {
 }
 
 void throw_type_error(const char* expected, term_t culprit) {
-  raise_culprit_error(f_type_error(), expected, culprit);
+  raise_culprit_error(formals().type_error, expected, culprit);
 }
 
 void throw_domain_error(const char* domain, term_t culprit) {
-  raise_culprit_error(f_domain_error(), domain, culprit);
+  raise_culprit_error(formals().domain_error, domain, culprit);
 }
 
 void throw_existence_error(const char* type, term_t culprit, std::string_view message) {
   term_t f = new_term();
-  if (!PL_unify_term(f, PL_FUNCTOR, f_existence_error(), PL_CHARS, type, PL_TERM, culprit))
+  if (!PL_unify_term(f, PL_FUNCTOR, formals().existence_error, PL_CHARS, type, PL_TERM, culprit))
     throw Raised{};
   raise_and_throw(f, message.empty() ? std::nullopt : std::optional(message));
 }
@@ -151,15 +142,15 @@ void throw_existence_error(const char* type, std::string_view name) {
 
 void throw_permission_error(const char* action, const char* type, term_t culprit) {
   term_t f = new_term();
-  if (!PL_unify_term(f, PL_FUNCTOR, f_permission_error(), PL_CHARS, action, PL_CHARS, type, PL_TERM,
-                     culprit))
+  if (!PL_unify_term(f, PL_FUNCTOR, formals().permission_error, PL_CHARS, action, PL_CHARS, type,
+                     PL_TERM, culprit))
     throw Raised{};
   raise_and_throw(f);
 }
 
 void throw_placekb_error(std::string_view message) {
   term_t f = new_term();
-  if (!PL_unify_term(f, PL_FUNCTOR, f_placekb_error(), PL_TERM, string_term(message)))
+  if (!PL_unify_term(f, PL_FUNCTOR, formals().placekb_error, PL_TERM, string_term(message)))
     throw Raised{};
   raise_and_throw(f, message);
 }
@@ -172,22 +163,23 @@ foreign_t raise_error(const Error& e) {
     int ok = 0;
     switch (e.kind()) {
       case Error::Kind::NotFound:
-        ok = PL_unify_term(f, PL_FUNCTOR, f_existence_error(), PL_CHARS, "placekb_object", PL_TERM,
-                           msg);
+        ok = PL_unify_term(f, PL_FUNCTOR, formals().existence_error, PL_CHARS, "placekb_object",
+                           PL_TERM, msg);
         break;
       case Error::Kind::InvalidArgument:
-        ok = PL_unify_term(f, PL_FUNCTOR, f_domain_error(), PL_CHARS, "placekb_argument", PL_TERM,
-                           msg);
+        ok = PL_unify_term(f, PL_FUNCTOR, formals().domain_error, PL_CHARS, "placekb_argument",
+                           PL_TERM, msg);
         break;
       case Error::Kind::TypeMismatch:
-        ok = PL_unify_term(f, PL_FUNCTOR, f_type_error(), PL_CHARS, "placekb_value", PL_TERM, msg);
+        ok = PL_unify_term(f, PL_FUNCTOR, formals().type_error, PL_CHARS, "placekb_value", PL_TERM,
+                           msg);
         break;
       case Error::Kind::Permission:
-        ok = PL_unify_term(f, PL_FUNCTOR, f_permission_error(), PL_CHARS, "access", PL_CHARS,
+        ok = PL_unify_term(f, PL_FUNCTOR, formals().permission_error, PL_CHARS, "access", PL_CHARS,
                            "placekb_store", PL_TERM, msg);
         break;
       default:
-        ok = PL_unify_term(f, PL_FUNCTOR, f_placekb_error(), PL_TERM, msg);
+        ok = PL_unify_term(f, PL_FUNCTOR, formals().placekb_error, PL_TERM, msg);
         break;
     }
     if (!ok) return FALSE;
