@@ -16,6 +16,8 @@
 // Name/Arity is the foreign predicate that raised it (guarded() records it) and Message
 // is a string, or unbound for the ISO errors that carry none. A type or domain error
 // whose culprit is unbound is an instantiation_error (SWI-Prolog's rule, kept here).
+// Exceptions that SWI-Prolog itself raises in a PL_* call (resource errors; see check())
+// keep SWI-Prolog's shape.
 //
 // Adding a predicate: write it in the file of its concern (store4pl, ingest4pl,
 // knowrob4pl, learn4pl, costmap4pl), add it to that file's install_xxx()
@@ -235,7 +237,7 @@ struct RowCursor {
 
 // Drives a nondeterministic foreign predicate (PL_FA_NONDETERMINISTIC | PL_FA_VARARGS)
 // from a lazy cursor: make() builds the cursor on the first call (bound arguments go
-// into its SQL), Cursor::next() steps it, emit(cursor) unifies the arguments with the
+// into its query), Cursor::next() steps it, emit(cursor) unifies the arguments with the
 // current row. The next row is fetched before returning a solution, so the last one
 // exits deterministically; the cursor (and its statement) is freed on exhaustion, on
 // an exception, and on PL_PRUNED (cut).
