@@ -280,9 +280,18 @@ term_t get_arg(size_t i, term_t t) {
 
 // ---- lists ----------------------------------------------------------------------
 
+// As must_be(list, L): a partial list is not yet a list (instantiation_error), anything
+// else that is no proper list (cyclic, or ending in a non-list) is a type_error.
 void require_list(term_t list) {
   require_bound(list);
-  if (PL_skip_list(list, 0, nullptr) != PL_LIST) throw_type_error("list", list);
+  switch (PL_skip_list(list, 0, nullptr)) {
+    case PL_LIST:
+      return;
+    case PL_PARTIAL_LIST:
+      throw_instantiation_error();
+    default:
+      throw_type_error("list", list);
+  }
 }
 
 // ---- options --------------------------------------------------------------------

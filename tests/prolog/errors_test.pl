@@ -48,15 +48,14 @@ test(store_property_not_handle, [throws(error(type_error(placekb_store, foo), _)
     placekb_store_property(foo, _).
 
 % Option lists are read by one reader for every predicate (pl_support.h, read_options):
-% a partial list is a type_error(list, L) and an element that is no option a
-% type_error(option, E), for placekb_open/2 and placekb_ingest/2 too (their options
-% were read with library(option) before, which raised instantiation_error for a partial
-% list and ignored such elements).
-test(open_options_partial, [throws(error(type_error(list, [read_only(true)|_]), _))]) :-
+% a partial list is an instantiation_error (as must_be(list, L)), an element that is no
+% option a type_error(option, E), for placekb_open/2 and placekb_ingest/2 too (their
+% options were read with library(option) before, which ignored such elements).
+test(open_options_partial, [throws(error(instantiation_error, _))]) :-
     placekb_open('/tmp/never.db', [read_only(true)|_]).
 test(open_options_not_option, [throws(error(type_error(option, foo), _))]) :-
     placekb_open('/tmp/never.db', [foo]).
-test(ingest_options_partial, [throws(error(type_error(list, [replace(true)|_]), _))]) :-
+test(ingest_options_partial, [throws(error(instantiation_error, _))]) :-
     placekb_ingest('/nonexistent', [replace(true)|_]).
 test(ingest_options_not_option, [throws(error(type_error(option, foo), _))]) :-
     placekb_ingest('/nonexistent', [foo]).
