@@ -49,38 +49,31 @@ const placekb::cli::Registrar reg{
             throw Error(Error::Kind::NotFound, fmt::format("no entity named '{}'", *a->entity));
           }
         }
-        auto q = store.prepare(
-            "SELECT ep.name, en.name, c.data FROM pose_chunks c "
-            "JOIN entities en ON en.pk = c.entity_pk JOIN episodes ep ON ep.id = en.episode_id "
-            "WHERE (?1 IS NULL OR ep.name = ?1) AND (?2 IS NULL OR en.name = ?2) "
-            "ORDER BY ep.id, en.pk, c.t_first");
-        q.bind(1, a->episode).bind(2, a->entity);
         if (a->csv) fmt::print("episode,entity,t,x,y,z,qx,qy,qz,qw\n");
         if (a->json) fmt::print("[");
         bool first = true;
         std::string buf;
-        while (q.step()) {
-          std::string ep = q.text(0), en = q.text(1);
-          for (const auto& s : placekb::db::decode_chunk(q.blob(2))) {
-            buf.clear();
-            if (a->json) {
-              fmt::format_to(std::back_inserter(buf),
-                             "{}\n{{\"episode\":{},\"entity\":{},\"t\":{},\"x\":{},\"y\":{},"
-                             "\"z\":{},\"qx\":{},\"qy\":{},\"qz\":{},\"qw\":{}}}",
-                             first ? "" : ",", json_string(ep), json_string(en), s.t, s.x, s.y, s.z,
-                             s.qx, s.qy, s.qz, s.qw);
-            } else if (a->csv) {
-              fmt::format_to(std::back_inserter(buf), "{},{},{},{},{},{},{},{},{},{}\n", ep, en,
-                             s.t, s.x, s.y, s.z, s.qx, s.qy, s.qz, s.qw);
-            } else {
-              fmt::format_to(std::back_inserter(buf),
-                             "{} {} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f}\n", ep,
-                             en, s.t, s.x, s.y, s.z, s.qx, s.qy, s.qz, s.qw);
-            }
-            std::fwrite(buf.data(), 1, buf.size(), stdout);
-            first = false;
-          }
-        }
+        placekb::db::for_each_pose_row(
+            store, a->episode, a->entity, [&](const placekb::db::PoseRow& r) {
+              const auto& s = r.s;
+              buf.clear();
+              if (a->json) {
+                fmt::format_to(std::back_inserter(buf),
+                               "{}\n{{\"episode\":{},\"entity\":{},\"t\":{},\"x\":{},\"y\":{},"
+                               "\"z\":{},\"qx\":{},\"qy\":{},\"qz\":{},\"qw\":{}}}",
+                               first ? "" : ",", json_string(r.episode), json_string(r.entity), s.t,
+                               s.x, s.y, s.z, s.qx, s.qy, s.qz, s.qw);
+              } else if (a->csv) {
+                fmt::format_to(std::back_inserter(buf), "{},{},{},{},{},{},{},{},{},{}\n",
+                               r.episode, r.entity, s.t, s.x, s.y, s.z, s.qx, s.qy, s.qz, s.qw);
+              } else {
+                fmt::format_to(std::back_inserter(buf),
+                               "{} {} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f} {:.6f}\n",
+                               r.episode, r.entity, s.t, s.x, s.y, s.z, s.qx, s.qy, s.qz, s.qw);
+              }
+              std::fwrite(buf.data(), 1, buf.size(), stdout);
+              first = false;
+            });
         if (a->json) fmt::print("\n]\n");
         return 0;
       };

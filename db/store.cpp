@@ -162,7 +162,7 @@ Store Store::open(const std::string& path, const OpenOptions& opts) {
 }
 
 void Store::close() {
-  cache_.clear();  // finalized before the connection closes
+  pool_.clear();  // finalized before the connection closes
   if (db_) sqlite3_close_v2(db_);
   db_ = nullptr;
 }
@@ -175,13 +175,13 @@ Store::Store(Store&& o) noexcept
     : db_(std::exchange(o.db_, nullptr)),
       path_(std::move(o.path_)),
       read_only_(o.read_only_),
-      cache_(std::move(o.cache_)) {}
+      pool_(std::move(o.pool_)) {}
 
 Store& Store::operator=(Store&& o) noexcept {
   if (this != &o) {
     close();
     db_ = std::exchange(o.db_, nullptr);
-    cache_ = std::move(o.cache_);
+    pool_ = std::move(o.pool_);
     path_ = std::move(o.path_);
     read_only_ = o.read_only_;
   }
@@ -195,9 +195,40 @@ Statement Store::prepare(std::string_view sql) const {
 
 Store::Lease Store::cached(std::string_view sql) const {
   if (!db_) throw Error(Error::Kind::Permission, "store is closed");
-  auto it = cache_.find(std::string(sql));
-  if (it == cache_.end()) it = cache_.emplace(std::string(sql), Statement(db_, sql)).first;
-  return Lease(it->second);
+  auto it = pool_.find(sql);
+  if (it == pool_.end()) it = pool_.emplace(std::string(sql), std::vector<Statement>()).first;
+  std::vector<Statement>& idle = it->second;
+  if (idle.empty()) return Lease(&idle, Statement(db_, sql));
+  Statement st = std::move(idle.back());
+  idle.pop_back();
+  return Lease(&idle, std::move(st));
+}
+
+size_t Store::pooled_statements() const {
+  size_t n = 0;
+  for (const auto& [sql, idle] : pool_) n += idle.size();
+  return n;
+}
+
+Store::Lease& Store::Lease::operator=(Lease&& o) noexcept {
+  if (this != &o) {
+    give_back();
+    idle_ = std::exchange(o.idle_, nullptr);
+    st_ = std::move(o.st_);
+  }
+  return *this;
+}
+
+void Store::Lease::give_back() noexcept {
+  if (!idle_ || !st_) return;
+  st_.reset();
+  try {
+    if (idle_->size() < kMaxIdlePerSql) idle_->push_back(std::move(st_));
+  } catch (...) {
+    // Out of memory while pooling: the statement is simply finalized.
+  }
+  idle_ = nullptr;
+  st_ = Statement();
 }
 
 void Store::exec(std::string_view sql) const {
@@ -217,6 +248,20 @@ int64_t Store::last_insert_rowid() const {
 }
 int Store::changes() const {
   return sqlite3_changes(db_);
+}
+int64_t Store::total_changes() const {
+  return sqlite3_total_changes64(db_);
+}
+
+ChangeStamp Store::change_stamp() const {
+  return ReadSnapshot(*this).stamp();
+}
+
+// ---- ReadSnapshot ----------------------------------------------------------------
+
+ReadSnapshot::ReadSnapshot(const Store& store) : hold_(store.cached("PRAGMA data_version")) {
+  hold_->step();  // the statement now holds the read transaction until hold_ ends
+  stamp_ = {hold_->int64(0), store.total_changes()};
 }
 
 int Store::schema_version() const {
@@ -247,19 +292,30 @@ void Store::migrate() {
 
 // ---- Transaction -----------------------------------------------------------------
 
+namespace {
+constexpr const char* kSavepoint = "placekb_nested";
+}
+
 Transaction::Transaction(const Store& store) : store_(store) {
-  store_.exec("BEGIN IMMEDIATE");
+  nested_ = !sqlite3_get_autocommit(store.handle());
+  store_.exec(nested_ ? std::string("SAVEPOINT ") + kSavepoint : std::string("BEGIN IMMEDIATE"));
 }
 
 Transaction::~Transaction() {
-  if (!done_) {
+  if (done_) return;
+  if (!nested_) {
     // ROLLBACK may fail if SQLite already rolled back (e.g. SQLITE_FULL); nothing to do.
     sqlite3_exec(store_.handle(), "ROLLBACK", nullptr, nullptr, nullptr);
+    return;
   }
+  // Undo this scope's writes and drop the savepoint; the outer transaction goes on. A
+  // failure here (the outer transaction already rolled back) leaves nothing to undo.
+  const std::string undo = std::string("ROLLBACK TO ") + kSavepoint + "; RELEASE " + kSavepoint;
+  sqlite3_exec(store_.handle(), undo.c_str(), nullptr, nullptr, nullptr);
 }
 
 void Transaction::commit() {
-  store_.exec("COMMIT");
+  store_.exec(nested_ ? std::string("RELEASE ") + kSavepoint : std::string("COMMIT"));
   done_ = true;
 }
 

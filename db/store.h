@@ -15,6 +15,7 @@
 #include <sqlite3.h>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -91,6 +92,17 @@ struct OpenOptions {
   int busy_timeout_ms = 10000;
 };
 
+// What a cache of stored rows compares to know that it is still valid: the stamp moves
+// with every row this connection writes (committed or not) and with every commit of
+// another connection that this connection's next read can see. Taken inside a read
+// transaction it describes that transaction's snapshot (see ReadSnapshot). Store::change_stamp()
+// takes one.
+struct ChangeStamp {
+  int64_t data_version = -1;  // PRAGMA data_version: other connections' commits
+  int64_t changes = -1;       // Store::total_changes(): this connection's writes
+  bool operator==(const ChangeStamp&) const = default;
+};
+
 class Store {
  public:
   // Opens (and, unless read-only, migrates) the store at path. ":memory:" works.
@@ -104,19 +116,34 @@ class Store {
   Store& operator=(const Store&) = delete;
 
   Statement prepare(std::string_view sql) const;
-  // A statement prepared once per connection and kept, for fixed SQL that runs many
-  // times (one insert per model). The lease resets it and clears its bindings when it
-  // goes out of scope, so a query left half-stepped holds no read transaction open. The
-  // same SQL must not be leased twice at once.
+  // The connection's statement pool, for fixed SQL that runs many times (one insert per
+  // model, one cursor per Prolog call). A lease takes an idle statement of that SQL from
+  // the pool, or prepares one; when the lease ends the statement is reset and its
+  // bindings cleared (so a query left half-stepped holds no read transaction open) and it
+  // goes back to the pool, which keeps up to kMaxIdlePerSql idle statements per SQL.
+  // Several leases of one SQL may be out at once (nested cursors of one query).
+  // REQUIRES: every lease ends before the store is closed, destroyed or assigned to; a
+  // lease survives the store being moved.
   class Lease;
   Lease cached(std::string_view sql) const;
+  size_t pooled_statements() const;  // idle statements in the pool
+  static constexpr size_t kMaxIdlePerSql = 8;
+
   void exec(std::string_view sql) const;  // for fixed SQL without parameters only
 
   int64_t last_insert_rowid() const;
   int changes() const;
+  // Rows written by this connection since it opened (sqlite3_total_changes64).
+  int64_t total_changes() const;
+  // The current ChangeStamp (a ReadSnapshot's, which ends at once). Steps one pooled
+  // statement: outside a transaction that step opens a read transaction of its own (and
+  // ends it), inside one it costs a few hundred ns.
+  ChangeStamp change_stamp() const;
   int schema_version() const;
   bool read_only() const { return read_only_; }
   const std::string& path() const { return path_; }
+  // The raw connection, for code inside db/ (blob handles, transactions) and for the
+  // Prolog layer's statement statistics.
   sqlite3* handle() const { return db_; }
 
   // The schema version this build writes. Older stores are migrated on open.
@@ -128,29 +155,56 @@ class Store {
   sqlite3* db_ = nullptr;
   std::string path_;
   bool read_only_ = false;
-  // Node-based, so references handed out by cached() stay valid as it grows.
-  mutable std::unordered_map<std::string, Statement> cache_;
+  struct SqlHash {
+    using is_transparent = void;
+    size_t operator()(std::string_view s) const noexcept {
+      return std::hash<std::string_view>{}(s);
+    }
+  };
+  // Idle statements by SQL. Node-based, so a lease's pointer to its SQL's list stays valid
+  // as the map grows and when the store is moved.
+  mutable std::unordered_map<std::string, std::vector<Statement>, SqlHash, std::equal_to<>> pool_;
 };
 
 class Store::Lease {
  public:
-  explicit Lease(Statement& s) : s_(&s) {}
-  ~Lease() {
-    if (s_) s_->reset();
-  }
-  Lease(Lease&& o) noexcept : s_(std::exchange(o.s_, nullptr)) {}
+  Lease() = default;
+  ~Lease() { give_back(); }
+  Lease(Lease&& o) noexcept : idle_(std::exchange(o.idle_, nullptr)), st_(std::move(o.st_)) {}
+  Lease& operator=(Lease&& o) noexcept;
   Lease(const Lease&) = delete;
   Lease& operator=(const Lease&) = delete;
-  Lease& operator=(Lease&&) = delete;
-  Statement* operator->() const { return s_; }
-  Statement& operator*() const { return *s_; }
+  Statement* operator->() { return &st_; }
+  const Statement* operator->() const { return &st_; }
+  Statement& operator*() { return st_; }
+  const Statement& operator*() const { return st_; }
 
  private:
-  Statement* s_;
+  friend class Store;
+  Lease(std::vector<Statement>* idle, Statement st) : idle_(idle), st_(std::move(st)) {}
+  void give_back() noexcept;
+  std::vector<Statement>* idle_ = nullptr;  // the pool's list for this SQL
+  Statement st_;
 };
 
-// RAII transaction: BEGIN IMMEDIATE on construction (so a writer waits for the lock up
-// front instead of failing half-way), ROLLBACK on destruction unless commit() ran.
+// Holds the connection's read transaction open while it lives (a stepped statement), so
+// that everything read meanwhile comes from one snapshot, and says which one. A blob
+// handle or statement opened meanwhile keeps that snapshot after the ReadSnapshot ends.
+// REQUIRES: the store outlives it.
+class ReadSnapshot {
+ public:
+  explicit ReadSnapshot(const Store& store);
+  const ChangeStamp& stamp() const { return stamp_; }
+
+ private:
+  Store::Lease hold_;
+  ChangeStamp stamp_;
+};
+
+// A write transaction that nests. In autocommit mode it is BEGIN IMMEDIATE (so a writer
+// waits for the lock up front instead of failing half-way); inside a transaction it is a
+// SAVEPOINT, so that an inner scope commits into the outer transaction or rolls back only
+// its own writes. Rolls back what it wrote on destruction unless commit() ran.
 class Transaction {
  public:
   explicit Transaction(const Store& store);
@@ -161,6 +215,7 @@ class Transaction {
 
  private:
   const Store& store_;
+  bool nested_ = false;
   bool done_ = false;
 };
 

@@ -194,22 +194,16 @@ struct CostmapEngine::Cache {
   std::map<std::pair<std::string, std::string>, std::optional<Pose2D>> poses;
 };
 
-CostmapEngine::CostmapEngine(const db::Store& store)
-    : store_(store), data_version_(store.prepare("PRAGMA data_version")), cache_(new Cache) {}
+CostmapEngine::CostmapEngine(const db::Store& store) : store_(store), cache_(new Cache) {}
 
 CostmapEngine::~CostmapEngine() = default;
 
 void CostmapEngine::revalidate() {
-  // data_version changes when another connection commits; total_changes when this one
-  // writes. Either drops every cached row.
-  data_version_.reset();
-  int64_t dv = data_version_.step() ? data_version_.int64(0) : -1;
-  data_version_.reset();
-  int64_t ch = sqlite3_total_changes64(store_.handle());
-  if (dv != seen_data_version_ || ch != seen_changes_) {
+  // Another connection's commit or a write of this one drops every cached row.
+  const db::ChangeStamp now = store_.change_stamp();
+  if (now != seen_) {
     cache_ = std::make_unique<Cache>();
-    seen_data_version_ = dv;
-    seen_changes_ = ch;
+    seen_ = now;
   }
 }
 

@@ -138,9 +138,9 @@ double normal_density(const Eigen::Vector2d& p, const Eigen::Vector2d& mean,
                       const Eigen::Matrix2d& cov);
 
 // Answers queries against one store. It caches models, relations, surfaces and type
-// resolutions, and revalidates the cache on each call (PRAGMA data_version plus this
-// connection's change counter), so a learn or import on any connection is seen at the
-// next query and an unchanged store costs no SQL beyond that check.
+// resolutions, and revalidates the cache on each call (db::Store::change_stamp), so a
+// learn or import on any connection is seen at the next query and an unchanged store
+// costs no SQL beyond that check.
 // Not thread-safe (like db::Store): one engine per store per thread.
 class CostmapEngine {
  public:
@@ -169,9 +169,7 @@ class CostmapEngine {
   std::string resolve_queried(const std::string& name, const Key& key, Role role);
 
   const db::Store& store_;
-  db::Statement data_version_;
-  int64_t seen_data_version_ = -1;
-  int64_t seen_changes_ = -1;
+  db::ChangeStamp seen_;
   std::unique_ptr<Cache> cache_;
 };
 

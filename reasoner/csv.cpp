@@ -139,7 +139,7 @@ size_t import_csv(const db::Store& store, const std::string& path) {
   }
 
   std::string source = std::filesystem::path(path).filename().string();
-  WriteScope scope(store);
+  db::Transaction scope(store);
   auto del = store.prepare("DELETE FROM placements WHERE episode_id IS NULL AND source = ?1");
   del.bind(1, source).run();
   auto ins = store.prepare(R"sql(

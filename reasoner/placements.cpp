@@ -10,31 +10,6 @@
 
 namespace placekb::reasoner {
 
-WriteScope::WriteScope(const db::Store& store) : store_(store) {
-  if (sqlite3_get_autocommit(store.handle()))
-    tx_.emplace(store);
-  else
-    store.exec("SAVEPOINT placekb_reasoner_write");
-}
-
-WriteScope::~WriteScope() {
-  if (done_ || tx_) return;  // an uncommitted Transaction rolls back by itself
-  try {
-    store_.exec("ROLLBACK TO placekb_reasoner_write");
-    store_.exec("RELEASE placekb_reasoner_write");
-  } catch (...) {
-    // A destructor must not throw; the outer transaction still rolls back as a whole.
-  }
-}
-
-void WriteScope::commit() {
-  if (tx_)
-    tx_->commit();
-  else
-    store_.exec("RELEASE placekb_reasoner_write");
-  done_ = true;
-}
-
 namespace {
 
 struct EpisodeInfo {
@@ -192,12 +167,14 @@ size_t extract_placements(const db::Store& store, int64_t episode_id) {
     ep = {q.text(0), q.text(1), q.text(2), q.text(3), q.text(4)};
   }
 
-  WriteScope scope(store);
+  db::Transaction scope(store);
   auto del = store.prepare("DELETE FROM placements WHERE episode_id = ?1");
   del.bind(1, episode_id).run();
 
-  Extractor ex(store, episode_id, ep.kitchen);
-  auto grasps = store.prepare(R"sql(
+  size_t n = 0;
+  {  // the extractor's pose reader (its blob handle) ends before the commit
+    Extractor ex(store, episode_id, ep.kitchen);
+    auto grasps = store.prepare(R"sql(
     SELECT g.name, g.start_time, coalesce(g.end_time, g.start_time), o.pk, o.name, o.class,
            h.name, h.class
     FROM events g
@@ -209,9 +186,9 @@ size_t extract_placements(const db::Store& store, int64_t episode_id) {
                                     ORDER BY ord LIMIT 1)
     WHERE g.episode_id = ?1 AND g.type = 'GraspingSomething' AND g.start_time IS NOT NULL
     ORDER BY g.start_time, g.name)sql");
-  grasps.bind(1, episode_id);
+    grasps.bind(1, episode_id);
 
-  auto ins = store.prepare(R"sql(
+    auto ins = store.prepare(R"sql(
     INSERT INTO placements(episode_id, source, source_row, kitchen, human, context, table_name,
       object, type, grasp_event, arm,
       from_location, from_x, from_y, from_yaw, from_time,
@@ -221,44 +198,44 @@ size_t extract_placements(const db::Store& store, int64_t episode_id) {
       ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19,
       ?20, ?21, ?22, ?23, ?24, ?25, ?26))sql");
 
-  size_t n = 0;
-  while (grasps.step()) {
-    double g_start = grasps.real(1), g_end = grasps.real(2);
-    int64_t obj = grasps.int64(3);
-    std::string arm = arm_of(grasps.text_view(7), grasps.text_view(6));
+    while (grasps.step()) {
+      double g_start = grasps.real(1), g_end = grasps.real(2);
+      int64_t obj = grasps.int64(3);
+      std::string arm = arm_of(grasps.text_view(7), grasps.text_view(6));
 
-    double rest = ex.rest_time(obj, g_start, g_end);
-    auto from_c = ex.best_partner(obj, g_start, g_start);
-    auto to_c = ex.best_partner(obj, rest, rest + kRestSlack);
-    auto from = ex.object_pose(obj, g_start);
-    auto to = ex.object_pose(obj, rest);
+      double rest = ex.rest_time(obj, g_start, g_end);
+      auto from_c = ex.best_partner(obj, g_start, g_start);
+      auto to_c = ex.best_partner(obj, rest, rest + kRestSlack);
+      auto from = ex.object_pose(obj, g_start);
+      auto to = ex.object_pose(obj, rest);
 
-    std::optional<Pose2D> from_s, to_s;
-    if (from && from_c)
-      if (auto sp = ex.surface_pose(*from_c)) from_s = to_surface_frame(*from, *sp);
-    if (to && to_c)
-      if (auto sp = ex.surface_pose(*to_c)) to_s = to_surface_frame(*to, *sp);
+      std::optional<Pose2D> from_s, to_s;
+      if (from && from_c)
+        if (auto sp = ex.surface_pose(*from_c)) from_s = to_surface_frame(*from, *sp);
+      if (to && to_c)
+        if (auto sp = ex.surface_pose(*to_c)) to_s = to_surface_frame(*to, *sp);
 
-    bool complete = from_c && to_c && from && to;
-    auto loc = [](const std::optional<Candidate>& c) {
-      return c ? std::optional<std::string>(c->name) : std::nullopt;
-    };
+      bool complete = from_c && to_c && from && to;
+      auto loc = [](const std::optional<Candidate>& c) {
+        return c ? std::optional<std::string>(c->name) : std::nullopt;
+      };
 
-    ins.reset();
-    ins.bind_all(episode_id, ep.kitchen, ep.human, ep.context, ep.table, grasps.text(4),
-                 grasps.text(5), grasps.text(0));
-    ins.bind(9, arm.empty() ? std::optional<std::string>() : std::optional<std::string>(arm));
-    ins.bind(10, loc(from_c));
-    bind_pose(ins, 11, from);
-    ins.bind(14, g_start);
-    ins.bind(15, loc(to_c));
-    bind_pose(ins, 16, to);
-    ins.bind(19, rest);
-    bind_pose(ins, 20, from_s);
-    bind_pose(ins, 23, to_s);
-    ins.bind(26, complete ? 1 : 0);
-    ins.run();
-    ++n;
+      ins.reset();
+      ins.bind_all(episode_id, ep.kitchen, ep.human, ep.context, ep.table, grasps.text(4),
+                   grasps.text(5), grasps.text(0));
+      ins.bind(9, arm.empty() ? std::optional<std::string>() : std::optional<std::string>(arm));
+      ins.bind(10, loc(from_c));
+      bind_pose(ins, 11, from);
+      ins.bind(14, g_start);
+      ins.bind(15, loc(to_c));
+      bind_pose(ins, 16, to);
+      ins.bind(19, rest);
+      bind_pose(ins, 20, from_s);
+      bind_pose(ins, 23, to_s);
+      ins.bind(26, complete ? 1 : 0);
+      ins.run();
+      ++n;
+    }
   }
   scope.commit();
   return n;

@@ -80,21 +80,4 @@ std::optional<db::Statement> query_placements(const db::Store& store, const Plac
                                               std::string_view select);
 }  // namespace detail
 
-// A write scope that nests: BEGIN IMMEDIATE (db::Transaction) when the connection is in
-// autocommit mode, else a SAVEPOINT inside the caller's transaction. Rolls back what it
-// wrote unless commit() ran.
-class WriteScope {
- public:
-  explicit WriteScope(const db::Store& store);
-  ~WriteScope();
-  WriteScope(const WriteScope&) = delete;
-  WriteScope& operator=(const WriteScope&) = delete;
-  void commit();
-
- private:
-  const db::Store& store_;
-  std::optional<db::Transaction> tx_;
-  bool done_ = false;
-};
-
 }  // namespace placekb::reasoner

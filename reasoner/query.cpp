@@ -1,7 +1,6 @@
 #include "reasoner/query.h"
 
 #include <fmt/format.h>
-#include <sqlite3.h>
 
 #include <algorithm>
 #include <cmath>
@@ -23,58 +22,6 @@ std::string local_type_name(std::string_view type) {
     return std::string(type.substr(colon + 1));
   }
   return std::string(type);
-}
-
-// ---- Session ------------------------------------------------------------------------
-
-namespace {
-constexpr size_t kMaxIdlePerSql = 8;  // nested uses of one query beyond this re-prepare
-}
-
-Session::Lease::~Lease() {
-  give_back();
-}
-
-Session::Lease::Lease(Lease&& o) noexcept
-    : session_(std::exchange(o.session_, nullptr)), key_(o.key_), st_(std::move(o.st_)) {}
-
-Session::Lease& Session::Lease::operator=(Lease&& o) noexcept {
-  if (this != &o) {
-    give_back();
-    session_ = std::exchange(o.session_, nullptr);
-    key_ = o.key_;
-    st_ = std::move(o.st_);
-  }
-  return *this;
-}
-
-void Session::Lease::give_back() noexcept {
-  if (!session_ || !st_) return;
-  st_.reset();
-  try {
-    auto& idle = session_->pool_[*key_];
-    if (idle.size() < kMaxIdlePerSql) idle.push_back(std::move(st_));
-  } catch (...) {
-    // Out of memory while pooling: the statement is simply finalized.
-  }
-  session_ = nullptr;
-  st_ = db::Statement();
-}
-
-Session::Lease Session::acquire(const std::string& sql) {
-  auto it = pool_.try_emplace(sql).first;
-  if (!it->second.empty()) {
-    db::Statement st = std::move(it->second.back());
-    it->second.pop_back();
-    return Lease(this, &it->first, std::move(st));
-  }
-  return Lease(this, &it->first, store_->prepare(sql));
-}
-
-size_t Session::pooled_statements() const {
-  size_t n = 0;
-  for (const auto& [sql, v] : pool_) n += v.size();
-  return n;
 }
 
 // ---- Cursor -------------------------------------------------------------------------
@@ -324,93 +271,9 @@ TypeCursor::TypeCursor(Session& s, Where ent, Where ev, bool with_ent, bool with
 // ---- poses --------------------------------------------------------------------------
 
 PoseQuery::PoseQuery(const db::Store& store)
-    : store_(&store),
-      reader_(store),
-      dir_(store.prepare(
-          "SELECT t_first, pk FROM pose_chunks WHERE entity_pk = ? ORDER BY t_first")),
+    : reader_(store),
       episode_(store.prepare("SELECT id FROM episodes WHERE name = ?")),
       entity_(store.prepare("SELECT pk FROM entities WHERE episode_id = ? AND name = ?")) {}
-
-PoseQuery::~PoseQuery() {
-  release();
-}
-
-void PoseQuery::release() noexcept {
-  if (blob_) sqlite3_blob_close(blob_);
-  blob_ = nullptr;
-}
-
-unsigned PoseQuery::data_version() const {
-  unsigned version = 0;
-  sqlite3_file_control(store_->handle(), "main", SQLITE_FCNTL_DATA_VERSION, &version);
-  return version;
-}
-
-const PoseQuery::ChunkDir& PoseQuery::directory(int64_t entity_pk) {
-  const unsigned version = data_version();
-  if (version != dirs_version_) {
-    dirs_.clear();
-    dirs_version_ = version;
-    release();  // a replaced chunk may reuse the pk
-  }
-  auto it = dirs_.find(entity_pk);
-  if (it != dirs_.end()) return it->second;
-  if (dirs_.size() >= 64) dirs_.clear();  // bound the cache; directories are cheap to reload
-  ChunkDir d;
-  dir_.bind(1, entity_pk);
-  while (dir_.step()) {
-    d.t_first.push_back(dir_.real(0));
-    d.pk.push_back(dir_.int64(1));
-  }
-  dir_.reset();
-  return dirs_.emplace(entity_pk, std::move(d)).first->second;
-}
-
-std::optional<db::PoseSample> PoseQuery::at(int64_t entity_pk, double t) {
-  const ChunkDir& d = directory(entity_pk);
-  auto ub = std::upper_bound(d.t_first.begin(), d.t_first.end(), t);
-  if (ub == d.t_first.begin()) return std::nullopt;
-  const int64_t chunk = d.pk[static_cast<size_t>(ub - d.t_first.begin() - 1)];
-  sqlite3* db = store_->handle();
-  int rc = blob_ ? sqlite3_blob_reopen(blob_, chunk) : SQLITE_ERROR;
-  if (rc != SQLITE_OK) {
-    release();
-    rc = sqlite3_blob_open(db, "main", "pose_chunks", "data", chunk, 0, &blob_);
-    if (rc != SQLITE_OK) {
-      release();
-      db::check_sqlite(db, rc, "open pose chunk");
-    }
-  }
-  const int bytes = sqlite3_blob_bytes(blob_);
-  constexpr int kRec = static_cast<int>(sizeof(db::PoseSample));
-  if (bytes <= 0 || bytes % kRec != 0) {
-    throw Error(
-        Error::Kind::Database,
-        fmt::format("corrupt pose chunk {}: {} bytes is not a multiple of 64", chunk, bytes));
-  }
-  auto read = [&](void* out, int n, int offset) {
-    int r = sqlite3_blob_read(blob_, out, n, offset);
-    if (r != SQLITE_OK) {
-      release();
-      db::check_sqlite(db, r, "read pose chunk");
-    }
-  };
-  // First sample with sample.t > t; the chunk's first sample has t_first <= t.
-  int lo = 1, hi = bytes / kRec;
-  while (lo < hi) {
-    const int mid = (lo + hi) / 2;
-    double tm;
-    read(&tm, sizeof tm, mid * kRec);
-    if (tm <= t) {
-      lo = mid + 1;
-    } else {
-      hi = mid;
-    }
-  }
-  db::PoseSample s;
-  read(&s, kRec, (lo - 1) * kRec);
-  return s;
-}
 
 std::optional<int64_t> PoseQuery::episode_id(std::string_view episode) {
   episode_.bind(1, episode);
@@ -455,8 +318,8 @@ std::vector<db::PoseSample> PoseQuery::trajectory(int64_t entity_pk, double star
 }
 
 PoseQuery::Lookup PoseQuery::lookup(std::string_view episode, std::string_view actor) {
-  const unsigned version = data_version();
-  if (have_last_ && version == last_version_ && episode == last_episode_ && actor == last_actor_) {
+  const db::ChangeStamp stamp = reader_.stamp();
+  if (have_last_ && stamp == last_stamp_ && episode == last_episode_ && actor == last_actor_) {
     return {true, last_pk_};
   }
   auto ep = episode_id(episode);
@@ -465,9 +328,8 @@ PoseQuery::Lookup PoseQuery::lookup(std::string_view episode, std::string_view a
   if (!pk) return {true, std::nullopt};
   last_episode_.assign(episode);
   last_actor_.assign(actor);
-  last_episode_id_ = *ep;
   last_pk_ = *pk;
-  last_version_ = version;
+  last_stamp_ = stamp;
   have_last_ = true;
   return {true, pk};
 }

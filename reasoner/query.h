@@ -5,9 +5,9 @@
 // parameters), and next() steps it one row at a time. The Prolog layer keeps a cursor
 // in a nondeterministic predicate's foreign context and destroys it on cut.
 //
-// Statements come from a Session's pool and go back to it when the cursor dies, so
+// Statements come from the store's pool and go back to it when the cursor dies, so
 // repeated queries do not re-prepare SQL. A Session belongs to one thread, like its
-// db::Store; the store must outlive the session, the session its cursors.
+// db::Store; the store must outlive the session and its cursors.
 //
 // Names: episodes by episodes.name (u_0), events and entities by their log names
 // (GraspingSomething_n58J, Bowl_2Ngr); types by local name (GraspingSomething), see
@@ -18,15 +18,11 @@
 #pragma once
 
 #include <cstdint>
-#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
-#include <unordered_map>
 #include <variant>
 #include <vector>
-
-#include <sqlite3.h>
 
 #include "db/poses.h"
 #include "db/store.h"
@@ -38,7 +34,8 @@ namespace placekb::reasoner {
 // without a fragment): what events.type and entities.class hold.
 std::string local_type_name(std::string_view type);
 
-// Prepared statements keyed by their SQL, reused across cursors of one connection.
+// The cursors' view of one connection: their statements come from the store's pool
+// (db::Store::cached), which allows several leases of one SQL at once (nested cursors).
 class Session {
  public:
   explicit Session(const db::Store& store) : store_(&store) {}
@@ -46,32 +43,13 @@ class Session {
   Session& operator=(const Session&) = delete;
 
   const db::Store& store() const { return *store_; }
-
-  // A statement on loan from the pool; returned (reset, bindings cleared) on destruction.
-  class Lease {
-   public:
-    Lease() = default;
-    Lease(Session* s, const std::string* key, db::Statement st)
-        : session_(s), key_(key), st_(std::move(st)) {}
-    ~Lease();
-    Lease(Lease&& o) noexcept;
-    Lease& operator=(Lease&& o) noexcept;
-    db::Statement& operator*() { return st_; }
-    db::Statement* operator->() { return &st_; }
-
-   private:
-    void give_back() noexcept;
-    Session* session_ = nullptr;
-    const std::string* key_ = nullptr;
-    db::Statement st_;
-  };
-
-  Lease acquire(const std::string& sql);
-  size_t pooled_statements() const;  // idle statements held by the pool
+  using Lease = db::Store::Lease;
+  Lease acquire(const std::string& sql) { return store_->cached(sql); }
+  // Idle statements in the store's pool (those of every user of the store).
+  size_t pooled_statements() const { return store_->pooled_statements(); }
 
  private:
   const db::Store* store_;
-  std::unordered_map<std::string, std::vector<db::Statement>> pool_;
 };
 
 // Shared machinery: a statement plus the filter values bound into it.
@@ -230,25 +208,22 @@ class TypeCursor : public Cursor {
              bool distinct);
 };
 
-// actor_pose / actor_traj. Keeps its statements (and the last actor resolved), so keep
-// one PoseQuery per thread for many calls.
+// actor_pose / actor_traj by name: resolves (episode, actor) to an entity pk and reads
+// its samples through one db::PoseReader (the one implementation of the lookup, with its
+// chunk directory cache and blob handle). Keeps its statements and the last actor
+// resolved, so keep one PoseQuery per thread for many calls.
 class PoseQuery {
  public:
   explicit PoseQuery(const db::Store& store);
-  ~PoseQuery();
   PoseQuery(const PoseQuery&) = delete;
   PoseQuery& operator=(const PoseQuery&) = delete;
   std::optional<int64_t> episode_id(std::string_view episode);
   std::optional<int64_t> entity_pk(int64_t episode_id, std::string_view actor);
-  // The latest sample at or before t. Same answer as db::PoseReader::at, faster for
-  // repeated calls: the entity's chunk directory (t_first, pk of every chunk) is cached
-  // in memory while the database's data version is unchanged, so a call is one binary
-  // search in memory plus about eight small reads through an incremental blob handle,
-  // instead of an index probe and a copy of the whole 8 KB chunk.
-  std::optional<db::PoseSample> at(int64_t entity_pk, double t);
-  // Closes the cached blob handle, which (like any open statement) keeps the
+  // The latest sample at or before t: db::PoseReader::at.
+  std::optional<db::PoseSample> at(int64_t entity_pk, double t) { return reader_.at(entity_pk, t); }
+  // Closes the reader's blob handle, which (like any open statement) keeps the
   // connection's read transaction open. Call before writing or to let go of a snapshot.
-  void release() noexcept;
+  void release() noexcept { reader_.release(); }
   // One sample per t_i = start + i*dt (i = 0, 1, ... while t_i <= end, with a relative
   // tolerance of 1e-9 dt), each the latest sample at or before t_i, with t set to t_i.
   // Times before the actor's first sample are left out. REQUIRES: dt > 0.
@@ -269,26 +244,14 @@ class PoseQuery {
 
  private:
   int64_t resolve(std::string_view episode, std::string_view actor);
-  unsigned data_version() const;
-  struct ChunkDir {
-    std::vector<double> t_first;
-    std::vector<int64_t> pk;
-  };
-  const ChunkDir& directory(int64_t entity_pk);
-  const db::Store* store_;
   db::PoseReader reader_;
-  db::Statement dir_;
-  std::unordered_map<int64_t, ChunkDir> dirs_;
-  unsigned dirs_version_ = 0;
-  sqlite3_blob* blob_ = nullptr;
   db::Statement episode_;
   db::Statement entity_;
-  // Cache of the last resolved (episode, actor), valid while the database file's data
-  // version (SQLITE_FCNTL_DATA_VERSION, bumped by every commit of any connection) is
+  // Cache of the last resolved (episode, actor), valid while the reader's stamp is
   // unchanged: a replace-ingest changes pks under the same names.
   std::string last_episode_, last_actor_;
-  int64_t last_episode_id_ = 0, last_pk_ = 0;
-  unsigned last_version_ = 0;
+  int64_t last_pk_ = 0;
+  db::ChangeStamp last_stamp_;
   bool have_last_ = false;
 };
 

@@ -179,3 +179,83 @@ TEST_CASE("moving a store keeps its cached statements usable") {
   REQUIRE(q->step());
   CHECK(q->int64(0) == 0);
 }
+
+TEST_CASE("several leases of one SQL at once, each given back to the pool") {
+  auto s = Store::open(":memory:");
+  const char* sql = "SELECT count(*) FROM episodes";
+  {
+    auto a = s.cached(sql);
+    auto b = s.cached(sql);  // nested use of the same query: a second statement
+    REQUIRE(a->step());
+    REQUIRE(b->step());
+    CHECK(s.pooled_statements() == 0);
+  }
+  CHECK(s.pooled_statements() == 2);
+  { auto c = s.cached(sql); }
+  CHECK(s.pooled_statements() == 2);  // taken from the pool and given back
+}
+
+TEST_CASE("a nested transaction is a savepoint: it rolls back alone or commits with the outer") {
+  auto s = Store::open(":memory:");
+  auto count = [&] {
+    auto c = s.prepare("SELECT count(*) FROM episodes");
+    c.step();
+    return c.int64(0);
+  };
+  {
+    Transaction outer(s);
+    s.exec("INSERT INTO episodes(name, source_files, content_hash) VALUES ('a', '[]', 'h')");
+    {
+      Transaction inner(s);
+      s.exec("INSERT INTO episodes(name, source_files, content_hash) VALUES ('b', '[]', 'h')");
+    }  // rolled back: only b goes
+    CHECK(count() == 1);
+    {
+      Transaction inner(s);
+      s.exec("INSERT INTO episodes(name, source_files, content_hash) VALUES ('c', '[]', 'h')");
+      inner.commit();
+    }
+    outer.commit();
+  }
+  CHECK(count() == 2);
+  CHECK(sqlite3_get_autocommit(s.handle()));
+}
+
+TEST_CASE("the change stamp moves with this connection's writes and others' commits") {
+  auto path = temp_db("stamp");
+  auto a = Store::open(path);
+  const ChangeStamp s0 = a.change_stamp();
+  CHECK(a.change_stamp() == s0);  // nothing happened
+  add_entity(a);
+  const ChangeStamp s1 = a.change_stamp();
+  CHECK(s1 != s0);
+  {
+    auto b = Store::open(path);
+    b.exec("INSERT INTO episodes(name, source_files, content_hash) VALUES ('e2', '[]', 'h')");
+  }
+  CHECK(a.change_stamp() != s1);
+}
+
+TEST_CASE("a pose reader sees chunks that another connection commits") {
+  auto path = temp_db("reader_other");
+  auto a = Store::open(path);
+  const int64_t e = add_entity(a);
+  auto write = [&](const Store& s, int from, int to) {
+    Transaction tx(s);
+    PoseChunkWriter w(s);
+    for (int i = from; i < to; ++i) w.add(e, {double(i), double(i), 0, 0, 0, 0, 0, 1});
+    w.flush();
+    tx.commit();
+  };
+  write(a, 0, 200);
+  PoseReader r(a);
+  CHECK(r.at(e, 1e6)->x == 199);
+  CHECK(r.at(e, 1e6)->x == 199);  // the cached directory, the blob handle still open
+  auto b = Store::open(path);
+  write(b, 200, 300);
+  CHECK(r.at(e, 1e6)->x == 199);  // the open blob handle keeps the snapshot
+  r.release();
+  CHECK(r.at(e, 1e6)->x == 299);  // a new snapshot: the directory is reloaded
+  write(a, 300, 310);             // this connection's own write, blob handle open
+  CHECK(r.at(e, 1e6)->x == 309);
+}
