@@ -1,5 +1,5 @@
-// Planar geometry shared by every layer: a pose on a surface, yaw from a quaternion,
-// map <-> surface frames.
+// Planar geometry shared by every layer: a pose on a surface, an axis-aligned box, yaw
+// from a quaternion, map <-> surface frames.
 #pragma once
 
 namespace placekb {
@@ -7,6 +7,12 @@ namespace placekb {
 // A planar pose: position in metres, yaw in radians about z.
 struct Pose2D {
   double x, y, yaw;
+};
+
+// An axis-aligned box in the map frame.
+struct Box {
+  double xmin = 0, ymin = 0, xmax = 0, ymax = 0;
+  bool empty() const { return !(xmax > xmin && ymax > ymin); }
 };
 
 // An angle wrapped to (-pi, pi]; -pi maps to +pi.

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "db/surfaces.h"
 #include "learner/costmap.h"
 #include "learner/grid.h"
 #include "learner/learn.h"

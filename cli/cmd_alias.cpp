@@ -4,8 +4,8 @@
 
 #include "cli/command.h"
 #include "cli/json.h"
+#include "db/aliases.h"
 #include "db/store.h"
-#include "reasoner/aliases.h"
 
 namespace {
 
@@ -31,14 +31,14 @@ const placekb::cli::Registrar reg{
       return [o, add, rm, ls](const placekb::cli::Context& ctx) {
         auto store = placekb::db::Store::open(ctx.db_path);
         if (add->parsed()) {
-          placekb::reasoner::add_alias(store, o->alias, o->type);
+          placekb::db::add_alias(store, o->alias, o->type);
           fmt::print("{} -> {}\n", o->alias, o->type);
         } else if (rm->parsed()) {
           std::optional<std::string_view> t;
           if (!o->type.empty()) t = o->type;
-          placekb::reasoner::remove_alias(store, o->alias, t);
+          placekb::db::remove_alias(store, o->alias, t);
         } else if (ls->parsed()) {
-          auto all = placekb::reasoner::list_aliases(store);
+          auto all = placekb::db::list_aliases(store);
           if (o->json) {
             fmt::print("[");
             for (size_t i = 0; i < all.size(); ++i)

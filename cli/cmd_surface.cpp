@@ -5,12 +5,11 @@
 // Costmap grids are clipped to it. `placekb surface list` prints the stored surfaces.
 #include <fmt/format.h>
 
-#include <cmath>
 #include <memory>
 
 #include "cli/command.h"
 #include "db/store.h"
-#include "learner/costmap.h"
+#include "db/surfaces.h"
 
 namespace {
 
@@ -39,24 +38,17 @@ const cli::Registrar reg{
       return [o, set, list](const cli::Context& ctx) {
         auto store = db::Store::open(ctx.db_path);
         if (set->parsed()) {
-          learner::set_surface(store, o->kitchen, o->name, o->x, o->y, o->z, o->yaw, o->sx, o->sy,
-                               o->sz);
-          auto b = learner::surface_extent(store, o->kitchen, o->name);
+          db::set_surface(store, o->kitchen, o->name, o->x, o->y, o->z, o->yaw, o->sx, o->sy,
+                          o->sz);
+          auto b = db::surface_extent(store, o->kitchen, o->name);
           fmt::print("{} {}: x in [{:.4f}, {:.4f}], y in [{:.4f}, {:.4f}]\n", o->kitchen, o->name,
                      b->xmin, b->xmax, b->ymin, b->ymax);
           return 0;
         }
         (void)list;
-        auto st = store.prepare(
-            "SELECT kitchen, name, x, y, z, qx, qy, qz, qw, sx, sy, sz FROM surfaces "
-            "ORDER BY kitchen, name");
-        while (st.step()) {
-          const double yaw =
-              std::atan2(2 * (st.real(8) * st.real(7) + st.real(5) * st.real(6)),
-                         1 - 2 * (st.real(6) * st.real(6) + st.real(7) * st.real(7)));
-          fmt::print("{} {} centre ({}, {}, {}) yaw {:.4f} size {} x {} x {}\n", st.text(0),
-                     st.text(1), st.real(2), st.real(3), st.real(4), yaw, st.real(9), st.real(10),
-                     st.real(11));
+        for (const auto& s : db::list_surfaces(store)) {
+          fmt::print("{} {} centre ({}, {}, {}) yaw {:.4f} size {} x {} x {}\n", s.kitchen, s.name,
+                     s.x, s.y, s.z, s.pose().yaw, s.sx, s.sy, s.sz);
         }
         return 0;
       };

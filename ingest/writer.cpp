@@ -6,6 +6,7 @@
 #include <map>
 
 #include "base/error.h"
+#include "db/surfaces.h"
 #include "ingest/hash.h"
 
 namespace placekb::ingest {
@@ -54,11 +55,6 @@ Writer::Writer(const db::Store& store, const Options& opts, bool per_episode_txn
       "INSERT INTO event_participants(event_pk, role, ord, entity_pk) VALUES (?,?,?,?)");
   insert_sub_ =
       store.prepare("INSERT OR IGNORE INTO sub_actions(parent_pk, child_pk) VALUES (?,?)");
-  upsert_surface_ = store.prepare(
-      "INSERT INTO surfaces(kitchen, name, x, y, z, qx, qy, qz, qw, sx, sy, sz) "
-      "VALUES (?,?,?,?,?,?,?,?,?,?,?,?) ON CONFLICT(kitchen, name) DO UPDATE SET "
-      "x=excluded.x, y=excluded.y, z=excluded.z, qx=excluded.qx, qy=excluded.qy, "
-      "qz=excluded.qz, qw=excluded.qw, sx=excluded.sx, sy=excluded.sy, sz=excluded.sz");
   set_hash_ = store.prepare("UPDATE episodes SET content_hash = ? WHERE id = ?");
 }
 
@@ -137,10 +133,10 @@ EpisodeResult::Status Writer::begin(const Episode& ep, const EpisodeSource& src,
     entity_pks_.push_back(pk);
     entity_pk.emplace(en.name, pk);
     if (en.pose && en.size) {
-      upsert_surface_.bind(1, src.kitchen).bind(2, en.name);
-      for (int i = 0; i < 7; ++i) upsert_surface_.bind(3 + i, (*en.pose)[i]);
-      for (int i = 0; i < 3; ++i) upsert_surface_.bind(10 + i, (*en.size)[i]);
-      upsert_surface_.run();
+      const auto& p = *en.pose;
+      const auto& z = *en.size;
+      db::put_surface(store_, {src.kitchen, en.name, p[0], p[1], p[2], p[3], p[4], p[5], p[6], z[0],
+                               z[1], z[2]});
     }
   }
   std::unordered_map<std::string, int64_t> event_pk;

@@ -56,7 +56,7 @@ class Writer {
   Options opts_;
   bool per_episode_txn_;
   db::Statement find_, delete_, insert_episode_, insert_entity_, insert_event_, insert_part_,
-      insert_sub_, upsert_surface_, set_hash_;
+      insert_sub_, set_hash_;
   std::optional<db::Transaction> txn_;
   std::optional<db::PoseChunkWriter> poses_;
   EpisodeSource src_;

@@ -11,7 +11,8 @@
 #include <set>
 
 #include "base/geometry.h"
-#include "reasoner/aliases.h"
+#include "db/aliases.h"
+#include "db/surfaces.h"
 
 namespace placekb::learner {
 
@@ -57,69 +58,6 @@ Key resolve_key(const std::vector<Key>& stored, const KeyFilter& f) {
 
 Key resolve_key(const db::Store& store, const KeyFilter& filter) {
   return resolve_key(stored_keys(store), filter);
-}
-
-// ---- surfaces --------------------------------------------------------------------
-
-namespace {
-
-std::optional<Box> surface_row(const db::Store& store, const std::string& kitchen,
-                               const std::string& name) {
-  auto st = store.prepare(
-      "SELECT x, y, qx, qy, qz, qw, sx, sy FROM surfaces WHERE kitchen = ? AND name = ?");
-  st.bind_all(kitchen, name);
-  if (!st.step()) return std::nullopt;
-  const double x = st.real(0), y = st.real(1);
-  const double qx = st.real(2), qy = st.real(3), qz = st.real(4), qw = st.real(5);
-  const double yaw = std::atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz));
-  const double hx = st.real(6) / 2, hy = st.real(7) / 2;
-  const double c = std::abs(std::cos(yaw)), s = std::abs(std::sin(yaw));
-  const double ex = c * hx + s * hy, ey = s * hx + c * hy;
-  return Box{x - ex, y - ey, x + ex, y + ey};
-}
-
-std::optional<Pose2D> surface_pose_row(const db::Store& store, const std::string& kitchen,
-                                       const std::string& name) {
-  auto st =
-      store.prepare("SELECT x, y, qx, qy, qz, qw FROM surfaces WHERE kitchen = ? AND name = ?");
-  st.bind_all(kitchen, name);
-  if (!st.step()) return std::nullopt;
-  return Pose2D{st.real(0), st.real(1),
-                yaw_from_quaternion(st.real(2), st.real(3), st.real(4), st.real(5))};
-}
-
-std::optional<Pose2D> surface_pose(const db::Store& store, const std::string& kitchen,
-                                   const std::string& name) {
-  if (auto p = surface_pose_row(store, kitchen, name)) return p;
-  auto us = name.rfind('_');
-  if (us != std::string::npos && us > 0)
-    return surface_pose_row(store, kitchen, name.substr(0, us));
-  return std::nullopt;
-}
-
-}  // namespace
-
-std::optional<Box> surface_extent(const db::Store& store, const std::string& kitchen,
-                                  const std::string& name) {
-  if (auto b = surface_row(store, kitchen, name)) return b;
-  // An entity name such as IslandArea_a1B2 falls back to its class, IslandArea.
-  auto us = name.rfind('_');
-  if (us != std::string::npos && us > 0) return surface_row(store, kitchen, name.substr(0, us));
-  return std::nullopt;
-}
-
-void set_surface(const db::Store& store, const std::string& kitchen, const std::string& name,
-                 double x, double y, double z, double yaw, double sx, double sy, double sz) {
-  if (kitchen.empty() || name.empty())
-    throw Error(Error::Kind::InvalidArgument, "surface kitchen and name must not be empty");
-  if (!(sx > 0) || !(sy > 0) || !(sz >= 0))
-    throw Error(Error::Kind::InvalidArgument,
-                fmt::format("surface size must be positive, not {} x {} x {}", sx, sy, sz));
-  auto st = store.prepare(
-      "INSERT OR REPLACE INTO surfaces(kitchen, name, x, y, z, qx, qy, qz, qw, sx, sy, sz) "
-      "VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
-  st.bind_all(kitchen, name, x, y, z, 0.0, 0.0, std::sin(yaw / 2), std::cos(yaw / 2), sx, sy, sz);
-  st.run();
 }
 
 // ---- small helpers ---------------------------------------------------------------
@@ -231,7 +169,7 @@ const std::vector<Relation>& CostmapEngine::relations(const Key& key, const std:
 const std::vector<std::string>& CostmapEngine::resolve(const std::string& name) {
   auto it = cache_->resolved.find(name);
   if (it == cache_->resolved.end())
-    it = cache_->resolved.emplace(name, reasoner::resolve_type(store_, name)).first;
+    it = cache_->resolved.emplace(name, db::resolve_type(store_, name)).first;
   return it->second;
 }
 
@@ -282,7 +220,8 @@ Costmap CostmapEngine::query(const CostmapQuery& q) {
     auto sk = std::make_pair(q.key.kitchen, *out.surface);
     auto it = cache_->surfaces.find(sk);
     if (it == cache_->surfaces.end())
-      it = cache_->surfaces.emplace(sk, surface_extent(store_, q.key.kitchen, *out.surface)).first;
+      it = cache_->surfaces.emplace(sk, db::surface_extent(store_, q.key.kitchen, *out.surface))
+               .first;
     out.surface_box = it->second;
   }
 
@@ -295,7 +234,7 @@ Costmap CostmapEngine::query(const CostmapQuery& q) {
     auto sk = std::make_pair(m.key.kitchen, name);
     auto it = cache_->poses.find(sk);
     if (it == cache_->poses.end())
-      it = cache_->poses.emplace(sk, surface_pose(store_, m.key.kitchen, name)).first;
+      it = cache_->poses.emplace(sk, db::surface_pose(store_, m.key.kitchen, name)).first;
     if (!it->second)
       throw Error(Error::Kind::NotFound,
                   fmt::format("the {} model of {} is in the frame of surface '{}', whose pose is "

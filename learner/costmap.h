@@ -20,7 +20,7 @@
 // Weights: Learned renormalises the learned weights over the returned components;
 // Uniform gives each returned component 1/n (the thesis evaluation).
 //
-// Type names may be aliases (reasoner/aliases.h):
+// Type names may be aliases (db/aliases.h):
 // - the queried name resolves to the VR types that have a model under the key and role;
 //   among several the one fitted on the most placements wins, ties by name (SPOON on
 //   the thesis data is SpoonSoup: 53 placements against SpoonDessert's 18);
@@ -32,10 +32,10 @@
 //   Costmap::ignored so that callers can warn.
 //
 // Frames: a model learned in a surface's frame (`learn --frame surface`) is answered in
-// the map frame where that surface stands now (its `surfaces` row): placed positions are
-// taken into the surface's frame to find what they cover, and the returned components
-// (mean, covariance, yaw) are rotated and translated back. Error(NotFound) when that
-// surface's pose is unknown.
+// the map frame where that surface stands now (its `surfaces` row, db/surfaces.h): placed positions
+// are taken into the surface's frame to find what they cover, and the returned components (mean,
+// covariance, yaw) are rotated and translated back. Error(NotFound) when that surface's pose is
+// unknown.
 #pragma once
 
 #include <Eigen/Core>
@@ -47,6 +47,7 @@
 #include <tuple>
 #include <vector>
 
+#include "base/geometry.h"
 #include "db/store.h"
 #include "learner/model.h"
 
@@ -66,25 +67,6 @@ struct KeyFilter {
 // when no stored key matches.
 Key resolve_key(const db::Store& store, const KeyFilter& filter);
 Key resolve_key(const std::vector<Key>& stored, const KeyFilter& filter);
-
-// ---- geometry of surfaces --------------------------------------------------------
-
-// An axis-aligned box in the map frame.
-struct Box {
-  double xmin = 0, ymin = 0, xmax = 0, ymax = 0;
-  bool empty() const { return !(xmax > xmin && ymax > ymin); }
-};
-
-// The `surfaces` row (kitchen, name) as a map-frame axis-aligned box: the surface's
-// oriented footprint (size sx, sy about its centre, rotated by its yaw) projected onto
-// the axes. nullopt when no row exists.
-std::optional<Box> surface_extent(const db::Store& store, const std::string& kitchen,
-                                  const std::string& name);
-
-// Sets the `surfaces` row (kitchen, name): centre (x, y, z), yaw about z, size sx, sy, sz.
-// Replaces an existing row. Error(InvalidArgument) for a non-positive sx or sy.
-void set_surface(const db::Store& store, const std::string& kitchen, const std::string& name,
-                 double x, double y, double z, double yaw, double sx, double sy, double sz);
 
 // ---- the query -------------------------------------------------------------------
 

@@ -11,9 +11,10 @@
 #include <set>
 #include <sstream>
 
+#include "base/csv.h"
 #include "base/error.h"
-#include "reasoner/csv.h"
-#include "reasoner/placements.h"
+#include "db/placements.h"
+#include "db/surfaces.h"
 
 namespace placekb::learner {
 
@@ -112,26 +113,26 @@ std::string mode(const std::map<std::string, int>& counts) {
   return best;
 }
 
-using Rows = std::vector<reasoner::Placement>;
+using Rows = std::vector<db::Placement>;
 
 Rows key_rows(const db::Store& store, const Key& key) {
-  reasoner::PlacementFilter f;
+  db::PlacementFilter f;
   f.complete_only = true;
   f.kitchen = key.kitchen;
   f.human = key.human;
   f.context = key.context;
   f.table = key.table;
   Rows out;
-  for (auto& p : reasoner::list_placements(store, f))
+  for (auto& p : db::list_placements(store, f))
     if (p.to && p.to_location) out.push_back(std::move(p));
   return out;
 }
 
 Key placements_key(const db::Store& store, const KeyFilter& filter) {
-  reasoner::PlacementFilter f;
+  db::PlacementFilter f;
   f.complete_only = true;
   std::set<Key> keys;
-  for (const auto& p : reasoner::list_placements(store, f))
+  for (const auto& p : db::list_placements(store, f))
     keys.insert(Key{p.kitchen, p.human, p.context, p.table});
   if (keys.empty()) throw Error(Error::Kind::NotFound, "no complete placements in the store");
   return resolve_key(std::vector<Key>(keys.begin(), keys.end()), filter);
@@ -163,7 +164,7 @@ SurfaceBoxes surface_boxes(const db::Store& store, const Key& key, const Rows& r
     b = b ? grow(*b, p.to->x, p.to->y) : Box{p.to->x, p.to->y, p.to->x, p.to->y};
   }
   for (const auto& [surface, b] : pts) {
-    if (auto s = surface_extent(store, key.kitchen, surface)) {
+    if (auto s = db::surface_extent(store, key.kitchen, surface)) {
       out.box[surface] = grow(grow(*s, b->xmin, b->ymin), b->xmax, b->ymax);
       out.source[surface] = "surfaces";
     } else {
@@ -454,7 +455,7 @@ FootprintTable read_footprints(const std::string& path, FootprintTable base) {
   if (!in) throw Error(Error::Kind::InvalidInput, fmt::format("{}: cannot open", path));
   std::stringstream ss;
   ss << in.rdbuf();
-  const auto records = reasoner::parse_csv(ss.str(), path);
+  const auto records = parse_csv(ss.str(), path);
   for (size_t i = 0; i < records.size(); ++i) {
     const auto& rec = records[i];
     if (i == 0) continue;  // header

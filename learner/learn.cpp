@@ -10,6 +10,7 @@
 #include <thread>
 #include <tuple>
 
+#include "db/placements.h"
 #include "learner/gmm.h"
 #include "learner/parallel.h"
 #include "learner/silhouette.h"
@@ -94,49 +95,50 @@ std::string fingerprint(const Input& in, const LearnOptions& o) {
   return fnv1a_hex(s);
 }
 
-// One complete placement as learning sees it. The rows are read straight from the
-// placements table with only these columns: list_placements builds a 600-byte Placement
-// with a dozen strings per row, which was a third of `learn` on the thesis CSV.
+// One complete placement as learning sees it.
 struct Sample {
   std::optional<std::string> loc[2];  // [0] storage (from), [1] destination (to)
   std::optional<Row> map[2], surface[2];
 };
 
-std::optional<Row> read_row(const db::Statement& q, int first) {
-  if (q.is_null(first) || q.is_null(first + 1) || q.is_null(first + 2)) return std::nullopt;
-  return Row{q.real(first), q.real(first + 1), q.real(first + 2)};
+std::optional<Row> to_row(const std::optional<Pose2D>& p) {
+  return p ? std::optional<Row>(Row{p->x, p->y, p->yaw}) : std::nullopt;
+}
+
+std::optional<std::string> owned(const std::optional<std::string_view>& s) {
+  return s ? std::optional<std::string>(*s) : std::nullopt;
 }
 
 // Collects the model inputs of every qualifying (key, type, role).
 std::vector<Input> collect(const db::Store& store, const LearnOptions& o) {
-  // The order is that of placements_by_key, so no sort, and byte-wise like std::string's,
-  // so models come out in the same order as a std::map over (key, type) would give.
-  auto q = store.prepare(
-      "SELECT kitchen, human, context, table_name, type, from_location, to_location, "
-      "from_x, from_y, from_yaw, to_x, to_y, to_yaw, from_sx, from_sy, from_syaw, "
-      "to_sx, to_sy, to_syaw FROM placements WHERE complete = 1 "
-      "ORDER BY kitchen, human, context, table_name, type");
+  // Byte-wise key order (db::for_each_complete_placement), like std::string's, so models
+  // come out in the same order as a std::map over (key, type) would give.
   std::vector<std::pair<TypeKey, std::vector<Sample>>> groups;
   std::map<std::pair<std::string, std::string>, std::map<std::string, int>> storage_counts;
-  while (q.step()) {
+  db::for_each_complete_placement(store, [&](const db::CompletePlacement& p) {
     bool same = !groups.empty();
     if (same) {
       const auto& [k, t] = groups.back().first;
-      same = q.text_view(0) == k.kitchen && q.text_view(1) == k.human &&
-             q.text_view(2) == k.context && q.text_view(3) == k.table && q.text_view(4) == t;
+      same = p.kitchen == k.kitchen && p.human == k.human && p.context == k.context &&
+             p.table == k.table && p.type == t;
     }
-    if (!same) groups.push_back({{Key{q.text(0), q.text(1), q.text(2), q.text(3)}, q.text(4)}, {}});
+    if (!same) {
+      groups.push_back({{Key{std::string(p.kitchen), std::string(p.human), std::string(p.context),
+                             std::string(p.table)},
+                         std::string(p.type)},
+                        {}});
+    }
     Sample smp;
-    smp.loc[0] = q.opt_text(5);
-    smp.loc[1] = q.opt_text(6);
-    smp.map[0] = read_row(q, 7);
-    smp.map[1] = read_row(q, 10);
-    smp.surface[0] = read_row(q, 13);
-    smp.surface[1] = read_row(q, 16);
+    smp.loc[0] = owned(p.from_location);
+    smp.loc[1] = owned(p.to_location);
+    smp.map[0] = to_row(p.from);
+    smp.map[1] = to_row(p.to);
+    smp.surface[0] = to_row(p.from_surface);
+    smp.surface[1] = to_row(p.to_surface);
     const TypeKey& tk = groups.back().first;
     if (smp.loc[0]) ++storage_counts[{tk.first.kitchen, tk.second}][*smp.loc[0]];
     groups.back().second.push_back(std::move(smp));
-  }
+  });
   std::vector<Input> out;
   for (const auto& [tk, rows] : groups) {
     for (Role role : {Role::Storage, Role::Destination}) {

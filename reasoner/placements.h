@@ -1,5 +1,5 @@
-// placekb::reasoner — placements: one row per grasp, extracted from an episode (SPEC §3)
-// or imported from a thesis CSV (SPEC §1.4, see reasoner/csv.h).
+// placekb::reasoner — placement extraction (SPEC §3): one placements row (db/placements.h)
+// per grasp of an episode. Imported rows come from a thesis CSV (reasoner/csv.h).
 //
 // Extraction, for each GraspingSomething event G on object O (objectActedOn) by hand H
 // (performedBy) in an episode:
@@ -16,52 +16,23 @@
 //   r = G.end.
 // - Poses: O's latest pose sample at or before G.start, resp. r (db::PoseReader::at).
 // - arm: "LEFT"/"RIGHT" from H's class name prefix (LeftHand.../RightHand...), else "".
-// - yaw = atan2(2(wz + xy), 1 - 2(y^2 + z^2)) in (-pi, pi] (see base/geometry.h).
+// - yaw: the rotation about z of O's quaternion, in (-pi, pi] (base/geometry.h).
 // - A placement with a missing surface or pose is kept with complete = false.
-// - Where the surface's pose is known (the surface entity's x..qw, else the `surfaces`
-//   row (kitchen, entity name), else (kitchen, entity class)), the pose is also stored
-//   in the surface's planar frame (from_surface / to_surface).
+// - Where the surface's pose is known (the surface entity's x..qw, else its `surfaces`
+//   row, looked up by entity name and class as db/surfaces.h says), the pose is also
+//   stored in the surface's planar frame (from_surface / to_surface).
 #pragma once
 
 #include <cstdint>
 #include <optional>
-#include <string>
-#include <string_view>
-#include <vector>
 
-#include "base/geometry.h"
+#include "db/placements.h"
 #include "db/store.h"
-#include "reasoner/aliases.h"
 
 namespace placekb::reasoner {
 
 inline constexpr double kRestSlack = 1.0;     // s: a contact beginning this soon after rest counts
 inline constexpr double kPlacingSlack = 1.0;  // s: a PlacingSomething may end this long after G.end
-
-struct Placement {  // one row of the placements table
-  int64_t pk = 0;
-  std::optional<int64_t> episode_id;  // nullopt for CSV rows
-  std::string episode;                // episode name, or "" for CSV rows
-  std::string source;                 // "episode" or the imported CSV's base name
-  std::optional<int64_t> source_row;  // CSV line number
-  std::string kitchen, human, context, table;
-  std::string object, type, grasp_event, arm;  // "" when unknown; arm "LEFT"/"RIGHT"/""
-  std::optional<std::string> from_location, to_location;
-  std::optional<Pose2D> from, to;                  // map frame
-  std::optional<Pose2D> from_surface, to_surface;  // surface frame, where the surface pose is known
-  std::optional<double> from_time, to_time;
-  bool complete = false;
-};
-
-// Every set field must match. `type` goes through resolve_type (an alias such as
-// "spoon" selects all its VR types); a type that resolves to nothing matches nothing.
-struct PlacementFilter {
-  std::optional<std::string> episode{}, type{}, kitchen{}, human{}, context{}, table{};
-  bool complete_only = false;
-};
-
-// CSV rows first (by source, source_row), then extracted rows (by episode, from_time, pk).
-std::vector<Placement> list_placements(const db::Store& store, const PlacementFilter& filter = {});
 
 // Extracts the placements of one episode, replacing that episode's rows, in one
 // transaction (a savepoint when the caller already holds one). Returns how many rows.
@@ -72,12 +43,10 @@ size_t extract_placements(const db::Store& store, int64_t episode_id);
 // Returns how many episodes were processed.
 size_t refresh_placements(const db::Store& store);
 
-namespace detail {
-// The filtered, ordered placements query that list_placements and export_csv share.
-// `select` is the column list over `placements p LEFT JOIN episodes ep`; nullopt when
-// the filter's type resolves to nothing (no rows).
-std::optional<db::Statement> query_placements(const db::Store& store, const PlacementFilter& f,
-                                              std::string_view select);
-}  // namespace detail
+// The placements table moved to db/placements.h (issue 16). These names stay until the
+// Prolog layer (prolog/placekb4pl.cpp) uses db:: itself; nothing else uses them.
+using db::list_placements;
+using db::Placement;
+using db::PlacementFilter;
 
 }  // namespace placekb::reasoner

@@ -1,12 +1,12 @@
 // Type aliases (SPEC §6): the thesis defaults, user aliases, and exact VR types winning.
 #include <catch2/catch.hpp>
 
+#include "db/aliases.h"
 #include "db/store.h"
-#include "reasoner/aliases.h"
 #include "tests/test_support.h"
 
 using namespace placekb;
-using namespace placekb::reasoner;
+using namespace placekb::db;
 using V = std::vector<std::string>;
 
 TEST_CASE("the thesis mapping resolves, case-insensitively") {

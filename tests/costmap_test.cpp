@@ -11,6 +11,7 @@
 
 #include "tests/test_support.h"
 
+#include "db/surfaces.h"
 #include "learner/learn.h"
 #include "reasoner/csv.h"
 

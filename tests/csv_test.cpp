@@ -10,6 +10,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "base/csv.h"
 #include "db/store.h"
 #include "reasoner/csv.h"
 #include "reasoner/placements.h"

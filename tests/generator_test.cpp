@@ -595,9 +595,9 @@ TEST_CASE("ingested generated episodes yield the generator's placements", "[gene
   CHECK(report.skipped.empty());
   REQUIRE(report.episodes.size() == gt.episodes.size());
   placekb::reasoner::refresh_placements(store);
-  auto rows = placekb::reasoner::list_placements(store);
+  auto rows = placekb::db::list_placements(store);
 
-  std::map<std::pair<std::string, std::string>, const placekb::reasoner::Placement*> by_object;
+  std::map<std::pair<std::string, std::string>, const placekb::db::Placement*> by_object;
   for (const auto& r : rows) by_object[{r.episode, r.object}] = &r;
   size_t n = 0;
   for (const auto& ep : gt.episodes) {

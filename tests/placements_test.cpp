@@ -110,7 +110,7 @@ class Builder {
   std::map<std::string, int64_t> pk_;
 };
 
-const Placement& by_object(const std::vector<Placement>& rows, const std::string& obj) {
+const db::Placement& by_object(const std::vector<db::Placement>& rows, const std::string& obj) {
   for (const auto& p : rows)
     if (p.object == obj) return p;
   FAIL("no placement for " << obj);

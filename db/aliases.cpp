@@ -1,10 +1,10 @@
-#include "reasoner/aliases.h"
+#include "db/aliases.h"
 
 #include <fmt/format.h>
 
-namespace placekb::reasoner {
+namespace placekb::db {
 
-std::vector<std::string> resolve_type(const db::Store& store, std::string_view name) {
+std::vector<std::string> resolve_type(const Store& store, std::string_view name) {
   if (name.empty()) return {};
   // An exact VR type wins over an alias of the same spelling, so a stored type is never
   // shadowed by a user's alias. entities is probed first (indexed by class); placements
@@ -23,7 +23,7 @@ std::vector<std::string> resolve_type(const db::Store& store, std::string_view n
   return out;
 }
 
-void add_alias(const db::Store& store, std::string_view alias, std::string_view type) {
+void add_alias(const Store& store, std::string_view alias, std::string_view type) {
   if (alias.empty() || type.empty())
     throw Error(Error::Kind::InvalidArgument, "alias and type must not be empty");
   auto st = store.prepare(
@@ -32,9 +32,9 @@ void add_alias(const db::Store& store, std::string_view alias, std::string_view 
   st.bind_all(alias, type).run();
 }
 
-void remove_alias(const db::Store& store, std::string_view alias,
+void remove_alias(const Store& store, std::string_view alias,
                   std::optional<std::string_view> type) {
-  db::Statement st;
+  Statement st;
   if (type) {
     st = store.prepare("DELETE FROM type_aliases WHERE alias = ?1 AND type = ?2");
     st.bind_all(alias, *type);
@@ -49,11 +49,11 @@ void remove_alias(const db::Store& store, std::string_view alias,
   }
 }
 
-std::vector<Alias> list_aliases(const db::Store& store) {
+std::vector<Alias> list_aliases(const Store& store) {
   std::vector<Alias> out;
   auto q = store.prepare("SELECT alias, type, builtin FROM type_aliases ORDER BY alias, type");
   while (q.step()) out.push_back({q.text(0), q.text(1), q.int64(2) != 0});
   return out;
 }
 
-}  // namespace placekb::reasoner
+}  // namespace placekb::db
