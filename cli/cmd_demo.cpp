@@ -19,6 +19,7 @@
 #include "learner/learn.h"
 #include "learner/render.h"
 #include "learner/sampling.h"
+#include "reasoner/placements.h"
 
 namespace {
 
@@ -86,7 +87,8 @@ int run(const Options& o) {
   fmt::print("2. ingest:   {} episodes, {} events, {} pose samples into {}  [{:.2f} s]\n",
              rep.episodes.size(), events, samples, db.string(), sw.lap());
 
-  // 3. Learn.
+  // 3. Learn, from the placements of the episodes just ingested.
+  reasoner::refresh_placements(store);
   const auto learned = learner::learn(store);
   int dest = 0;
   std::string line, types;

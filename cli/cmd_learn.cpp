@@ -11,6 +11,7 @@
 #include "cli/json.h"
 #include "db/store.h"
 #include "learner/learn.h"
+#include "reasoner/placements.h"
 
 namespace {
 
@@ -89,6 +90,8 @@ const cli::Registrar reg{
       return [a](const cli::Context& ctx) {
         a->opts.criterion = learner::parse_criterion(a->criterion);
         auto store = db::Store::open(ctx.db_path);
+        // Episodes that were ingested without their placements get them first.
+        reasoner::refresh_placements(store);
         learner::LearnReport r = learner::learn(store, a->opts);
         if (a->json)
           print_json(r);

@@ -15,7 +15,6 @@
 #include "learner/parallel.h"
 #include "learner/silhouette.h"
 #include "learner/vonmises.h"
-#include "reasoner/placements.h"
 
 namespace placekb::learner {
 
@@ -263,7 +262,6 @@ std::vector<Relation> compute_relations(const Key& key, const std::vector<Model>
 
 LearnReport learn(const db::Store& store, const LearnOptions& o) {
   check_options(o);
-  reasoner::refresh_placements(store);
   const std::vector<Input> inputs = collect(store, o);
 
   std::map<std::tuple<Key, std::string, Role>, Model> stored;

@@ -58,8 +58,9 @@ struct LearnReport {
   size_t relations = 0;
 };
 
-// Extracts placements of newly ingested episodes first (reasoner::refresh_placements).
-// Throws Error(InvalidArgument) for bad options, Error(Permission/Database) when the
+// Learns from the placements rows as they are: a caller whose episodes may lack their
+// rows (ingested without extraction) calls reasoner::refresh_placements first, as `placekb
+// learn` does. Throws Error(InvalidArgument) for bad options, Error(Permission/Database) when the
 // store cannot be written.
 LearnReport learn(const db::Store& store, const LearnOptions& opts = {});
 

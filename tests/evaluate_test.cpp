@@ -16,6 +16,7 @@
 #include "learner/learn.h"
 #include "learner/model.h"
 #include "reasoner/csv.h"
+#include "reasoner/placements.h"
 #include "tests/test_support.h"
 
 namespace gen = placekb::generator;
@@ -45,6 +46,7 @@ std::unique_ptr<Generated> make_store(int episodes, uint64_t seed, bool seats_ra
   g->truth = gen::generate(go);
   g->store = Store::open(g->dir.file("store.db"));
   placekb::ingest::ingest_paths(g->store, {go.out_dir}, {});
+  placekb::reasoner::refresh_placements(g->store);  // learn() no longer extracts (issue 16)
   lr::learn(g->store);
   return g;
 }
