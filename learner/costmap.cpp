@@ -3,11 +3,9 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <set>
 
 #include "base/geometry.h"
@@ -85,19 +83,9 @@ const char* rule_name(CostmapRule r) {
   return "empty";
 }
 
-double normal_density(const Eigen::Vector2d& p, const Eigen::Vector2d& mean,
-                      const Eigen::Matrix2d& cov) {
-  const double a = cov(0, 0), b = cov(0, 1), c = cov(1, 1);
-  const double det = a * c - b * b;
-  if (!(det > 0)) return 0;
-  const double dx = p.x() - mean.x(), dy = p.y() - mean.y();
-  const double q = (c * dx * dx - 2 * b * dx * dy + a * dy * dy) / det;
-  return std::exp(-0.5 * q) / (2 * std::numbers::pi * std::sqrt(det));
-}
-
 double mixture_density(const std::vector<Component>& components, const Eigen::Vector2d& p) {
   double sum = 0;
-  for (const auto& c : components) sum += c.weight * normal_density(p, c.mean, c.cov);
+  for (const auto& c : components) sum += c.weight * normal(c, p);
   return sum;
 }
 
@@ -109,7 +97,7 @@ int covered_component(const Model& m, double x, double y) {
   double best_v = -1;
   const Eigen::Vector2d p(x, y);
   for (const auto& c : m.components) {
-    const double v = c.weight * normal_density(p, c.mean, c.cov);
+    const double v = c.weight * normal(c, p);
     if (v > best_v || (v == best_v && c.index < best)) {
       best_v = v;
       best = c.index;

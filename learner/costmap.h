@@ -113,11 +113,9 @@ struct Costmap {
   std::vector<std::string> ignored;  // placed names without a model, sorted, unique
 };
 
-// The mixture density of the (renormalised) components at p.
+// The mixture density of the (renormalised) components at p: sum of w N(p) with N of
+// learner/gaussian.h.
 double mixture_density(const std::vector<Component>& components, const Eigen::Vector2d& p);
-// The 2-D normal density N(p; mean, cov).
-double normal_density(const Eigen::Vector2d& p, const Eigen::Vector2d& mean,
-                      const Eigen::Matrix2d& cov);
 
 // Answers queries against one store. It caches models, relations, surfaces and type
 // resolutions, and revalidates the cache on each call (db::Store::change_stamp), so a

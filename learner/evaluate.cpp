@@ -15,6 +15,7 @@
 #include "base/error.h"
 #include "db/placements.h"
 #include "db/surfaces.h"
+#include "learner/gaussian.h"
 
 namespace placekb::learner {
 
@@ -70,23 +71,16 @@ bool circle_box_overlap(const Footprint& circle, const Pose& pc, const Footprint
 
 // ---- densities -------------------------------------------------------------------
 
+// log of the mixture density (learned weights) at p; components of weight 0 and without
+// a density add nothing.
 double log_mixture(const std::vector<Component>& comps, const Eigen::Vector2d& p) {
-  double best = -std::numeric_limits<double>::infinity();
   std::vector<double> terms;
   terms.reserve(comps.size());
   for (const Component& c : comps) {
     if (!(c.weight > 0)) continue;
-    const Eigen::Vector2d d = p - c.mean;
-    const double det = c.cov.determinant();
-    const double maha = d.dot(c.cov.ldlt().solve(d));
-    const double t = std::log(c.weight) - std::log(2 * kPi) - 0.5 * std::log(det) - 0.5 * maha;
-    terms.push_back(t);
-    best = std::max(best, t);
+    if (auto t = log_density_term(c)) terms.push_back((*t)(p.x(), p.y()));
   }
-  if (terms.empty()) return -std::numeric_limits<double>::infinity();
-  double sum = 0;
-  for (double t : terms) sum += std::exp(t - best);
-  return best + std::log(sum);
+  return log_sum_exp(terms);
 }
 
 Box grow(Box b, double x, double y) {

@@ -1,14 +1,12 @@
 #include "learner/gmm.h"
 
 #include <fmt/format.h>
-#include <Eigen/Cholesky>
 
 #include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
-#include <numbers>
 
 #include "base/error.h"
 #include "learner/parallel.h"
@@ -27,17 +25,17 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 #define PLACEKB_SIMD_CLONES
 #endif
 
-// The per-component constants the E-step needs, flattened for the inner loop.
-struct Term {
-  double mx, my, u00, u01, u11, offset;  // offset = ln w + ln det U - ln(2 pi)
-};
-
-std::vector<Term> terms(const GaussianMixture& m) {
-  std::vector<Term> t;
+// The per-component constants the E-step needs (learner/gaussian.h), one per component.
+std::vector<LogDensityTerm> terms(const GaussianMixture& m) {
+  std::vector<LogDensityTerm> t;
   t.reserve(m.components.size());
   for (const auto& g : m.components) {
-    t.push_back({g.mean.x(), g.mean.y(), g.prec_chol(0, 0), g.prec_chol(0, 1), g.prec_chol(1, 1),
-                 std::log(g.weight) + g.log_det_prec_chol - std::log(2 * std::numbers::pi)});
+    auto term = log_density_term(g);
+    if (!term)
+      throw Error(Error::Kind::InvalidInput,
+                  "Gaussian mixture: a component has an ill-defined covariance "
+                  "(collapsed samples); try fewer components or a larger reg_covar");
+    t.push_back(*term);
   }
   return t;
 }
@@ -71,19 +69,17 @@ inline double exp_nonpositive(double x) {
 }
 
 // One block of the E-step: lp (k x kBlock, component-major) receives the weighted log
-// densities y = (x - mu)^T U of scikit-learn's _estimate_log_gaussian_prob, then is
-// turned into responsibilities in place; lse receives each sample's log-sum-exp.
+// densities (LogDensityTerm, scikit-learn's _estimate_log_gaussian_prob plus ln w), then
+// is turned in place into exp(lp - mx), the unnormalised responsibilities; mx receives
+// each sample's largest weighted log density and sum the sum of its exp(lp - mx), so the
+// sample's log-sum-exp is mx + ln sum.
 PLACEKB_SIMD_CLONES
-void e_block(const double* xs, const double* ys, size_t m, const Term* t, size_t k, double* lp,
-             double* mx, double* sum) {
+void e_block(const double* xs, const double* ys, size_t m, const LogDensityTerm* t, size_t k,
+             double* lp, double* mx, double* sum) {
   for (size_t c = 0; c < k; ++c) {
-    const Term tc = t[c];
+    const LogDensityTerm tc = t[c];
     double* l = lp + c * kBlock;
-    for (size_t j = 0; j < m; ++j) {
-      double dx = xs[j] - tc.mx, dy = ys[j] - tc.my;
-      double y0 = tc.u00 * dx, y1 = tc.u01 * dx + tc.u11 * dy;
-      l[j] = tc.offset - 0.5 * (y0 * y0 + y1 * y1);
-    }
+    for (size_t j = 0; j < m; ++j) l[j] = tc(xs[j], ys[j]);
   }
   for (size_t j = 0; j < m; ++j) mx[j] = lp[j];
   for (size_t c = 1; c < k; ++c)
@@ -133,19 +129,6 @@ void block_moments(const double* l, const double* inv, const double* xs, const d
   }
 }
 
-// Cholesky factor of the precision from a covariance, without forming an inverse:
-// cov = L L^T, U = L^{-T} by triangular solve.
-void set_precision(Gaussian& g) {
-  Eigen::LLT<Eigen::Matrix2d> llt(g.cov);
-  if (llt.info() != Eigen::Success)
-    throw Error(Error::Kind::InvalidInput,
-                "Gaussian mixture: a component has an ill-defined covariance "
-                "(collapsed samples); try fewer components or a larger reg_covar");
-  Eigen::Matrix2d linv = llt.matrixL().solve(Eigen::Matrix2d::Identity());
-  g.prec_chol = linv.transpose();
-  g.log_det_prec_chol = std::log(g.prec_chol(0, 0)) + std::log(g.prec_chol(1, 1));
-}
-
 // One E-step's sufficient statistics for component c, about the shift c = the
 // component's current mean (see block_moments).
 using Moments = std::array<double, 6>;
@@ -174,10 +157,7 @@ void m_step(const std::vector<Moments>& mom, double reg_covar, GaussianMixture& 
     g.cov << sxx / nk[c] + reg_covar, sxy / nk[c], sxy / nk[c], syy / nk[c] + reg_covar;
     total += nk[c];
   }
-  for (size_t c = 0; c < kk; ++c) {
-    m.components[c].weight = nk[c] / total;
-    set_precision(m.components[c]);
-  }
+  for (size_t c = 0; c < kk; ++c) m.components[c].weight = nk[c] / total;
 }
 
 // _initialize: labels as hard responsibilities, one M-step, weights divided by n. The
@@ -213,7 +193,6 @@ GaussianMixture initialize(const Points& X, std::span<const int> labels, int k, 
     Gaussian& g = m.components[c];
     g.cov << cxx[c] / nk[c] + reg_covar, cxy[c] / nk[c], cxy[c] / nk[c], cyy[c] / nk[c] + reg_covar;
     g.weight = nk[c] / static_cast<double>(X.rows());
-    set_precision(g);
   }
   return m;
 }
@@ -226,7 +205,7 @@ GaussianMixture initialize(const Points& X, std::span<const int> labels, int k, 
 double e_pass(const Points& X, const GaussianMixture& m, std::vector<Moments>* mom,
               std::vector<int>* labels) {
   const size_t n = static_cast<size_t>(X.rows()), kk = m.components.size();
-  const std::vector<Term> t = terms(m);
+  const std::vector<LogDensityTerm> t = terms(m);
   const double *xs = X.col(0).data(), *ys = X.col(1).data();
   if (labels) labels->assign(n, 0);
   double part[2] = {0, 0};

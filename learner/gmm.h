@@ -2,8 +2,8 @@
 // GaussianMixture semantics (covariance_type="full", n_init=1, init_params="kmeans"):
 //  - _initialize: hard responsibilities from k-means labels, then one M-step (weights
 //    divided by n);
-//  - _e_step: log-sum-exp over weighted log densities evaluated through the Cholesky
-//    factor of each precision (no explicit inverse);
+//  - _e_step: log-sum-exp over the weighted log densities of learner/gaussian.h (through
+//    the Cholesky factor of each precision, no explicit inverse);
 //  - _m_step: nk = sum of responsibilities + 10 eps, means, covariances with reg_covar on
 //    the diagonal, weights nk / sum(nk);
 //  - _compute_lower_bound: the mean per-sample log-likelihood of the E-step; EM stops
@@ -18,6 +18,7 @@
 #include <span>
 #include <vector>
 
+#include "learner/gaussian.h"
 #include "learner/kmeans.h"
 
 namespace placekb::learner {
@@ -27,15 +28,6 @@ struct GmmOptions {
   double tol = 1e-3;
   int max_iter = 100;
   uint64_t seed = 0;  // for the k-means initialisation when no labels are given
-};
-
-struct Gaussian {
-  double weight = 0;
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();
-  // Upper-triangular U with precision = U U^T (scikit-learn's precisions_cholesky_).
-  Eigen::Matrix2d prec_chol = Eigen::Matrix2d::Identity();
-  double log_det_prec_chol = 0;  // sum of log diag(U) = -0.5 ln det(cov)
 };
 
 struct GaussianMixture {

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 namespace placekb::learner {
 
@@ -42,19 +41,13 @@ Box grid_box(const Costmap& cm) {
 
 namespace {
 
-// One component prepared for evaluation: density = coef * exp(-(a dx^2 + 2 b dx dy + c dy^2)/2).
-struct Prepared {
-  double mx, my, a, b, c, coef;
-};
-
-std::vector<Prepared> prepare(const std::vector<Component>& components) {
-  std::vector<Prepared> out;
+// The weighted log density of each component that has one (learner/gaussian.h); a
+// component of weight 0 adds nothing and is left out.
+std::vector<LogDensityTerm> prepare(const std::vector<Component>& components) {
+  std::vector<LogDensityTerm> out;
   for (const auto& k : components) {
-    const double xx = k.cov(0, 0), xy = k.cov(0, 1), yy = k.cov(1, 1);
-    const double det = xx * yy - xy * xy;
-    if (!(det > 0) || !(k.weight > 0)) continue;
-    out.push_back({k.mean.x(), k.mean.y(), yy / det, -xy / det, xx / det,
-                   k.weight / (2 * std::numbers::pi * std::sqrt(det))});
+    if (!(k.weight > 0)) continue;
+    if (auto t = log_density_term(k)) out.push_back(*t);
   }
   return out;
 }
@@ -101,19 +94,16 @@ Grid make_grid_at(const std::vector<Component>& components, double origin_x, dou
   g.values.assign(static_cast<size_t>(g.cols) * g.rows, 0.0);
   if (g.values.empty()) return g;
 
-  const auto prep = prepare(components);
+  // Row by row: the log densities of one component along a row first (a loop the
+  // compiler vectorises, the row's y terms hoisted), then their exponentials.
+  const auto terms = prepare(components);
   std::vector<double> ex(g.cols);
   for (int r = 0; r < g.rows; ++r) {
     double* row = g.values.data() + static_cast<size_t>(r) * g.cols;
     const double y = g.origin_y + (r + 0.5) * resolution;
-    for (const auto& p : prep) {
-      const double dy = y - p.my;
-      const double cy = p.c * dy * dy, by = 2 * p.b * dy;
-      for (int i = 0; i < g.cols; ++i) {
-        const double d = g.origin_x + (i + 0.5) * resolution - p.mx;
-        ex[i] = -0.5 * ((p.a * d + by) * d + cy);
-      }
-      for (int i = 0; i < g.cols; ++i) row[i] += p.coef * std::exp(ex[i]);
+    for (const auto& t : terms) {
+      for (int i = 0; i < g.cols; ++i) ex[i] = t(g.origin_x + (i + 0.5) * resolution, y);
+      for (int i = 0; i < g.cols; ++i) row[i] += std::exp(ex[i]);
     }
   }
   g.peak = *std::max_element(g.values.begin(), g.values.end());
@@ -134,10 +124,10 @@ double mixture_peak(const std::vector<Component>& components) {
   // Fixed-point (mean-shift) iteration for a Gaussian mixture's modes:
   // x <- (sum_k r_k Sigma_k^-1)^-1 sum_k r_k Sigma_k^-1 mu_k, r_k = w_k N_k(x).
   double best = 0;
-  std::vector<Eigen::Matrix2d> inv;
+  std::vector<Eigen::Matrix2d> inv;  // the precisions, 0 for a component without a density
   for (const auto& c : components) {
-    inv.push_back(c.cov.determinant() > 0 ? Eigen::Matrix2d(c.cov.inverse())
-                                          : Eigen::Matrix2d::Zero());
+    const auto t = log_density_term(c.mean, c.cov);
+    inv.push_back(t ? t->precision() : Eigen::Matrix2d::Zero());
   }
   for (const auto& start : components) {
     Eigen::Vector2d x = start.mean;
@@ -146,8 +136,7 @@ double mixture_peak(const std::vector<Component>& components) {
       Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
       Eigen::Vector2d v = Eigen::Vector2d::Zero();
       for (size_t k = 0; k < components.size(); ++k) {
-        const double r =
-            components[k].weight * normal_density(x, components[k].mean, components[k].cov);
+        const double r = components[k].weight * normal(components[k], x);
         A += r * inv[k];
         v += r * inv[k] * components[k].mean;
       }

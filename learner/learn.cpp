@@ -222,9 +222,7 @@ Model fit_model(const Points& X, std::span<const double> yaws, const LearnOption
       if (fit.labels[i] == c) assigned.push_back(yaws[i]);
     VonMises vm = fit_von_mises(assigned);
     Component comp;
-    comp.weight = g.weight;
-    comp.mean = g.mean;
-    comp.cov = g.cov;
+    static_cast<Gaussian&>(comp) = g;
     comp.yaw_mu = vm.mu;
     comp.yaw_kappa = vm.kappa;
     comp.yaw_var = vm.var;

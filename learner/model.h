@@ -4,7 +4,8 @@
 // A model belongs to one (Key, type, role). Its components are 2-D Gaussians over the
 // placement position with a von Mises over yaw. Weights sum to 1 over a model's
 // components; they are knowledge (the favourite seat), never dropped.
-// Queries only read models; `learn` (learner/models.h) is the only writer.
+// This module is the only reader and writer of those tables; learn() (learner/learn.h)
+// is what writes models, queries only read them.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "db/store.h"
+#include "learner/gaussian.h"
 
 namespace placekb::learner {
 
@@ -26,11 +28,9 @@ enum class Role { Storage, Destination };
 const char* role_name(Role r);        // "storage" / "destination"
 Role parse_role(std::string_view s);  // throws Error(InvalidArgument)
 
-struct Component {
-  int index = 0;  // 0-based, stable within a fitted model
-  double weight = 0;
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();
+// A fitted Gaussian (weight, mean, cov) with its index and its orientation.
+struct Component : Gaussian {
+  int index = 0;         // 0-based, stable within a fitted model
   double yaw_mu = 0;     // circular mean, (-pi, pi]
   double yaw_kappa = 0;  // von Mises concentration
   double yaw_var = 0;    // equivalent wrapped-normal variance, -2 ln(R)
