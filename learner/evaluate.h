@@ -25,8 +25,8 @@
 //       d . right > |d . forward|, i.e. within 45 degrees of the seat's right;
 //       "right" of a seat facing phi is (sin phi, -cos phi);
 //     - pairwise overlaps between the placed objects' footprints (a per-type size table,
-//       see Footprint), as the mean number of overlapping pairs per run and the share of
-//       runs with at least one.
+//       learner/footprint.h), as the mean number of overlapping pairs per run and the
+//       share of runs with at least one.
 //     Seats come from the caller (the generator's ground truth) or else from the bowl's
 //     destination components: each mean is a seat, facing the table across its nearest
 //     table edge.
@@ -40,32 +40,11 @@
 
 #include "db/store.h"
 #include "learner/costmap.h"
+#include "learner/footprint.h"
 #include "learner/learn.h"
 #include "learner/sampling.h"
 
 namespace placekb::learner {
-
-// ---- footprints ------------------------------------------------------------------
-
-// An object's outline on the table: a circle of diameter `length`, or a box `length`
-// along the object's yaw direction and `width` across it, centred on its position.
-struct Footprint {
-  enum class Shape { Circle, Box };
-  Shape shape = Shape::Circle;
-  double length = 0.10, width = 0.10;  // m
-};
-using FootprintTable = std::map<std::string, Footprint>;  // by VR type
-
-// The built-in table (documented in docs/evaluate.md), for the thesis's VR types.
-FootprintTable default_footprints();
-// Reads `type,shape,length,width` rows (a header line first; shape circle|box; width is
-// ignored for circles) and returns `base` with those rows replacing or adding entries.
-// Error(InvalidInput) naming the file and line for a malformed row.
-FootprintTable read_footprints(const std::string& path, FootprintTable base);
-// The type's footprint, else the table's "*" entry, else a 10 cm circle.
-Footprint footprint_of(const FootprintTable& t, const std::string& type);
-// Whether two placed footprints overlap with positive area (touching is no overlap).
-bool footprints_overlap(const Footprint& a, const Pose& pa, const Footprint& b, const Pose& pb);
 
 // ---- the planner -----------------------------------------------------------------
 
