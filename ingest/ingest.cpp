@@ -13,6 +13,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -136,48 +137,86 @@ EpisodeResult failed(const std::string& name, const std::exception& e) {
   return r;
 }
 
+// ---- one episode -----------------------------------------------------------------------
+
+// Where one episode's pose batches come from: the writing thread's own reader (one thread)
+// or a parser thread's queue (N threads).
+struct PoseSource {
+  using Sink = std::function<void(PoseBatch&, uint64_t samples_so_far)>;
+  // Hands every batch of the episode's pose stream to the sink, in order; returns the
+  // stream's content hash. Throws what reading the stream threw.
+  std::function<std::optional<uint64_t>(const Sink&)> stream;
+  // The stream will not be read (the episode is unchanged or failed).
+  std::function<void()> cancel;
+};
+
+// The flow of one candidate, the same for one thread and for N: parse (or take the parsed
+// result, rethrowing its error), skip what is no log, begin the episode (unchanged content
+// ends there), write its pose batches, finish. A failed episode is rolled back and either
+// thrown or, with keep_going, reported.
+void write_episode(size_t i, const Candidate& c, const std::function<Parsed&()>& parse,
+                   const PoseSource& poses, Writer& writer, const Options& opts, Report& report,
+                   Progress& progress) {
+  std::string name = c.id;
+  try {
+    Parsed& p = parse();
+    if (p.skip) {
+      report.skipped.push_back(fmt::format("{}: {}", c.event_path, p.skip_reason));
+      if (!c.raw_path.empty()) {
+        report.skipped.push_back(fmt::format("{}: its event log was skipped", c.raw_path));
+      }
+      return;
+    }
+    name = p.ep.name;
+    progress.update(i, name, 0, true);
+    auto status = writer.begin(p.ep, p.src, [&] { return hash_file(c.raw_path); });
+    if (status == EpisodeResult::Status::Unchanged) {
+      poses.cancel();
+      EpisodeResult r;
+      r.name = name;
+      r.status = status;
+      report.episodes.push_back(r);
+      return;
+    }
+    std::optional<uint64_t> raw_hash;
+    if (!c.raw_path.empty()) {
+      raw_hash = poses.stream([&](PoseBatch& b, uint64_t seen) {
+        writer.add(b);
+        progress.update(i, name, seen);
+      });
+    }
+    report.episodes.push_back(writer.finish(raw_hash));
+  } catch (const Error& e) {
+    poses.cancel();
+    writer.abort();
+    if (!opts.keep_going) throw;
+    report.episodes.push_back(failed(name, e));
+  }
+}
+
 // ---- one thread ------------------------------------------------------------------------
 void run_inline(const std::vector<Candidate>& cands, Writer& writer, const Options& opts,
                 Report& report) {
   Progress progress(opts.progress, cands.size());
   for (size_t i = 0; i < cands.size(); ++i) {
     const Candidate& c = cands[i];
-    std::string name = c.id;
-    try {
-      Parsed p = parse_candidate(c, opts);
-      if (p.skip) {
-        report.skipped.push_back(fmt::format("{}: {}", c.event_path, p.skip_reason));
-        if (!c.raw_path.empty()) {
-          report.skipped.push_back(fmt::format("{}: its event log was skipped", c.raw_path));
-        }
-        continue;
-      }
-      name = p.ep.name;
-      progress.update(i, name, 0, true);
-      auto status = writer.begin(p.ep, p.src, [&] { return hash_file(c.raw_path); });
-      if (status == EpisodeResult::Status::Unchanged) {
-        EpisodeResult r;
-        r.name = name;
-        r.status = status;
-        report.episodes.push_back(r);
-        continue;
-      }
-      std::optional<uint64_t> raw_hash;
-      if (!c.raw_path.empty()) {
-        RawDataReader reader(c.raw_path, p.ep.entities, raw_options(opts));
-        reader.run([&](PoseBatch& b) {
-          writer.add(b);
-          progress.update(i, name, reader.samples());
-          return true;
-        });
-        raw_hash = reader.content_hash();
-      }
-      report.episodes.push_back(writer.finish(raw_hash));
-    } catch (const Error& e) {
-      writer.abort();
-      if (!opts.keep_going) throw;
-      report.episodes.push_back(failed(name, e));
-    }
+    Parsed p;
+    PoseSource poses{[&](const PoseSource::Sink& sink) -> std::optional<uint64_t> {
+                       RawDataReader reader(c.raw_path, p.ep.entities, raw_options(opts));
+                       reader.run([&](PoseBatch& b) {
+                         sink(b, reader.samples());
+                         return true;
+                       });
+                       return reader.content_hash();
+                     },
+                     [] {}};
+    write_episode(
+        i, c,
+        [&]() -> Parsed& {
+          p = parse_candidate(c, opts);
+          return p;
+        },
+        poses, writer, opts, report, progress);
   }
 }
 
@@ -285,68 +324,38 @@ void run_parallel(const std::vector<Candidate>& cands, Writer& writer, const Opt
         std::unique_lock lock(mu);
         cv.wait(lock, [&] { return j.state != Job::State::Pending; });
       }
-      std::string name = c.id;
-      try {
-        if (j.state == Job::State::Failed) std::rethrow_exception(j.error);
-        Parsed& p = j.parsed;
-        if (p.skip) {
-          report.skipped.push_back(fmt::format("{}: {}", c.event_path, p.skip_reason));
-          if (!c.raw_path.empty()) {
-            report.skipped.push_back(fmt::format("{}: its event log was skipped", c.raw_path));
-          }
-          continue;
-        }
-        name = p.ep.name;
-        progress.update(i, name, 0, true);
-        auto status = writer.begin(p.ep, p.src, [&] { return hash_file(c.raw_path); });
-        if (status == EpisodeResult::Status::Unchanged || c.raw_path.empty()) {
-          {
-            std::lock_guard lock(mu);
-            j.go = Job::Go::Cancel;
-            cv.notify_all();
-          }
-          if (status == EpisodeResult::Status::Unchanged) {
-            EpisodeResult r;
-            r.name = name;
-            r.status = status;
-            report.episodes.push_back(r);
-          } else {
-            report.episodes.push_back(writer.finish(std::nullopt));
-          }
-          continue;
-        }
-        {
-          std::lock_guard lock(mu);
-          j.go = Job::Go::Stream;
-          cv.notify_all();
-        }
-        for (;;) {
-          PoseBatch b;
-          uint64_t seen = 0;
-          {
-            std::unique_lock lock(mu);
-            cv.wait(lock, [&] { return !j.queue.empty() || j.done; });
-            if (j.queue.empty()) break;  // done
-            b = std::move(j.queue.front());
-            j.queue.pop_front();
-            seen = j.samples;
-            cv.notify_all();
-          }
-          writer.add(b);
-          progress.update(i, name, seen);
-        }
-        if (j.error) std::rethrow_exception(j.error);
-        report.episodes.push_back(writer.finish(j.raw_hash));
-      } catch (const Error& e) {
-        {
-          std::lock_guard lock(mu);
-          j.go = Job::Go::Cancel;
-          cv.notify_all();
-        }
-        writer.abort();
-        if (!opts.keep_going) throw;
-        report.episodes.push_back(failed(name, e));
-      }
+      auto go = [&](Job::Go g) {
+        std::lock_guard lock(mu);
+        j.go = g;
+        cv.notify_all();
+      };
+      PoseSource poses{[&](const PoseSource::Sink& sink) -> std::optional<uint64_t> {
+                         go(Job::Go::Stream);
+                         for (;;) {
+                           PoseBatch b;
+                           uint64_t seen = 0;
+                           {
+                             std::unique_lock lock(mu);
+                             cv.wait(lock, [&] { return !j.queue.empty() || j.done; });
+                             if (j.queue.empty()) break;  // done
+                             b = std::move(j.queue.front());
+                             j.queue.pop_front();
+                             seen = j.samples;
+                             cv.notify_all();
+                           }
+                           sink(b, seen);
+                         }
+                         if (j.error) std::rethrow_exception(j.error);
+                         return j.raw_hash;
+                       },
+                       [&] { go(Job::Go::Cancel); }};
+      write_episode(
+          i, c,
+          [&]() -> Parsed& {
+            if (j.state == Job::State::Failed) std::rethrow_exception(j.error);
+            return j.parsed;
+          },
+          poses, writer, opts, report, progress);
       std::lock_guard lock(mu);
       j.parsed = Parsed{};  // free the episode's memory
       j.queue.clear();

@@ -28,6 +28,11 @@ std::string json_string(std::string_view s) {
   return out + "\"";
 }
 
+// NULL for an empty IRI.
+std::optional<std::string_view> or_null(const std::string& s) {
+  return s.empty() ? std::nullopt : std::optional<std::string_view>(s);
+}
+
 }  // namespace
 
 std::string content_hash(const EpisodeSource& src, std::optional<uint64_t> raw_hash) {
@@ -105,31 +110,10 @@ EpisodeResult::Status Writer::begin(const Episode& ep, const EpisodeSource& src,
                 std::string("pending"))
       .run();
   current_.episode_id = store_.last_insert_rowid();
-  kitchen_ = src.kitchen;
 
   std::unordered_map<std::string, int64_t> entity_pk;
   for (const Entity& en : ep.entities) {
-    auto& s = insert_entity_;
-    s.bind(1, current_.episode_id).bind(2, en.name).bind(3, en.cls);
-    if (en.class_iri.empty())
-      s.bind(4, nullptr);
-    else
-      s.bind(4, en.class_iri);
-    s.bind(5, en.kind);
-    for (int i = 0; i < 7; ++i) {
-      if (en.pose)
-        s.bind(6 + i, (*en.pose)[i]);
-      else
-        s.bind(6 + i, nullptr);
-    }
-    for (int i = 0; i < 3; ++i) {
-      if (en.size)
-        s.bind(13 + i, (*en.size)[i]);
-      else
-        s.bind(13 + i, nullptr);
-    }
-    s.run();
-    int64_t pk = store_.last_insert_rowid();
+    const int64_t pk = insert_entity(en);
     entity_pks_.push_back(pk);
     entity_pk.emplace(en.name, pk);
     if (en.pose && en.size) {
@@ -142,11 +126,7 @@ EpisodeResult::Status Writer::begin(const Episode& ep, const EpisodeSource& src,
   std::unordered_map<std::string, int64_t> event_pk;
   for (const Event& ev : ep.events) {
     auto& s = insert_event_;
-    s.bind(1, current_.episode_id).bind(2, ev.name).bind(3, ev.type);
-    if (ev.type_iri.empty())
-      s.bind(4, nullptr);
-    else
-      s.bind(4, ev.type_iri);
+    s.bind(1, current_.episode_id).bind(2, ev.name).bind(3, ev.type).bind(4, or_null(ev.type_iri));
     s.bind(5, ev.start).bind(6, ev.end).bind(7, ev.task_context);
     s.run();
     int64_t pk = store_.last_insert_rowid();
@@ -170,19 +150,24 @@ EpisodeResult::Status Writer::begin(const Episode& ep, const EpisodeSource& src,
   return current_.status;
 }
 
+int64_t Writer::insert_entity(const Entity& en) {
+  auto& s = insert_entity_;
+  s.bind(1, current_.episode_id).bind(2, en.name).bind(3, en.cls).bind(4, or_null(en.class_iri));
+  s.bind(5, en.kind);
+  for (size_t i = 0; i < 7; ++i)
+    s.bind(6 + static_cast<int>(i), en.pose ? std::optional((*en.pose)[i]) : std::nullopt);
+  for (size_t i = 0; i < 3; ++i)
+    s.bind(13 + static_cast<int>(i), en.size ? std::optional((*en.size)[i]) : std::nullopt);
+  s.run();
+  return store_.last_insert_rowid();
+}
+
 void Writer::add(PoseBatch& batch) {
   if (!batch.new_entities.empty()) {
     if (batch.first_new != entity_pks_.size()) {
       throw Error(Error::Kind::Internal, "pose batch entities out of order");
     }
-    for (const Entity& en : batch.new_entities) {
-      auto& s = insert_entity_;
-      s.bind(1, current_.episode_id).bind(2, en.name).bind(3, en.cls).bind(4, nullptr);
-      s.bind(5, en.kind);
-      for (int i = 6; i <= 15; ++i) s.bind(i, nullptr);
-      s.run();
-      entity_pks_.push_back(store_.last_insert_rowid());
-    }
+    for (const Entity& en : batch.new_entities) entity_pks_.push_back(insert_entity(en));
     current_.entities += batch.new_entities.size();
   }
   for (const auto& item : batch.samples) poses_->add(entity_pks_[item.entity], item.s);

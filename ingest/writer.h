@@ -52,6 +52,7 @@ class Writer {
   void abort();  // drops the episode begun last (per-episode transactions only)
 
  private:
+  int64_t insert_entity(const Entity& en);  // the entities row of en in the current episode
   const db::Store& store_;
   Options opts_;
   bool per_episode_txn_;
@@ -62,7 +63,6 @@ class Writer {
   EpisodeSource src_;
   EpisodeResult current_;
   std::vector<int64_t> entity_pks_;  // by local index
-  std::string kitchen_;
 };
 
 }  // namespace placekb::ingest
