@@ -47,16 +47,15 @@ Cursor::Cursor(Session& s, const std::string& sql, const std::vector<Value>& val
 // ---- episodes -----------------------------------------------------------------------
 
 namespace {
-template <class W>
-W episode_where(const std::optional<std::string>& name) {
-  W w;
+Cursor::Where episode_where(const std::optional<std::string>& name) {
+  Cursor::Where w;
   if (name) w.add("ep.name = ?", *name);
   return w;
 }
 }  // namespace
 
 EpisodeCursor::EpisodeCursor(Session& s, const std::optional<std::string>& name)
-    : EpisodeCursor(s, episode_where<Where>(name)) {}
+    : EpisodeCursor(s, episode_where(name)) {}
 
 EpisodeCursor::EpisodeCursor(Session& s, Where w)
     : Cursor(s,
@@ -72,9 +71,8 @@ EpisodeCursor::EpisodeCursor(Session& s, Where w)
 // ---- events -------------------------------------------------------------------------
 
 namespace {
-template <class W>
-W event_where(const EventFilter& f) {
-  W w;
+Cursor::Where event_where(const EventFilter& f) {
+  Cursor::Where w;
   if (f.episode) w.add("ep.name = ?", *f.episode);
   if (f.event) w.add("ev.name = ?", *f.event);
   if (f.type) w.add("ev.type = ?", local_type_name(*f.type));
@@ -87,8 +85,7 @@ W event_where(const EventFilter& f) {
 }
 }  // namespace
 
-EventCursor::EventCursor(Session& s, const EventFilter& f)
-    : EventCursor(s, event_where<Where>(f)) {}
+EventCursor::EventCursor(Session& s, const EventFilter& f) : EventCursor(s, event_where(f)) {}
 
 EventCursor::EventCursor(Session& s, Where w)
     : Cursor(s,
@@ -116,9 +113,8 @@ std::string_view role_name(Role r) {
 }
 
 namespace {
-template <class W>
-W participant_where(const ParticipantFilter& f) {
-  W w;
+Cursor::Where participant_where(const ParticipantFilter& f) {
+  Cursor::Where w;
   w.add("p.role = ?", std::string(role_name(f.role)));
   if (f.episode) w.add("ep.name = ?", *f.episode);
   if (f.event) w.add("ev.name = ?", *f.event);
@@ -149,16 +145,15 @@ std::string participant_sql(const std::string& where, bool distinct, bool classe
 
 ParticipantCursor::ParticipantCursor(Session& s, const ParticipantFilter& f)
     : Cursor(s,
-             participant_sql(participant_where<Where>(f).sql, f.event.has_value() && !f.episode,
+             participant_sql(participant_where(f).sql, f.event.has_value() && !f.episode,
                              f.classes_only),
-             participant_where<Where>(f).values) {}
+             participant_where(f).values) {}
 
 // ---- contacts -----------------------------------------------------------------------
 
 namespace {
-template <class W>
-W contact_where(const ContactFilter& f) {
-  W w;
+Cursor::Where contact_where(const ContactFilter& f) {
+  Cursor::Where w;
   if (f.episode) w.add("ep.name = ?", *f.episode);
   if (f.event) w.add("ev.name = ?", *f.event);
   if (f.a) w.add("a.name = ?", *f.a);
@@ -168,7 +163,7 @@ W contact_where(const ContactFilter& f) {
 }  // namespace
 
 ContactCursor::ContactCursor(Session& s, const ContactFilter& f)
-    : ContactCursor(s, contact_where<Where>(f)) {}
+    : ContactCursor(s, contact_where(f)) {}
 
 ContactCursor::ContactCursor(Session& s, Where w)
     : Cursor(s,
@@ -186,9 +181,8 @@ ContactCursor::ContactCursor(Session& s, Where w)
 // ---- supports -----------------------------------------------------------------------
 
 namespace {
-template <class W>
-W support_where(const SupportFilter& f) {
-  W w;
+Cursor::Where support_where(const SupportFilter& f) {
+  Cursor::Where w;
   if (f.episode) w.add("ep.name = ?", *f.episode);
   if (f.object) w.add("o.name = ?", *f.object);
   if (f.surface) w.add("su.name = ?", *f.surface);
@@ -199,7 +193,7 @@ W support_where(const SupportFilter& f) {
 }  // namespace
 
 SupportCursor::SupportCursor(Session& s, const SupportFilter& f)
-    : SupportCursor(s, support_where<Where>(f)) {}
+    : SupportCursor(s, support_where(f)) {}
 
 SupportCursor::SupportCursor(Session& s, Where w)
     : Cursor(s,
@@ -217,9 +211,8 @@ SupportCursor::SupportCursor(Session& s, Where w)
 // ---- types --------------------------------------------------------------------------
 
 namespace {
-template <class W>
-W type_where(const TypeFilter& f, const char* table, const char* type_col) {
-  W w;
+Cursor::Where type_where(const TypeFilter& f, const char* table, const char* type_col) {
+  Cursor::Where w;
   if (f.episode) w.add("ep.name = ?", *f.episode);
   if (f.instance) w.add(fmt::format("{}.name = ?", table), *f.instance);
   if (f.type) w.add(fmt::format("{}.{} = ?", table, type_col), local_type_name(*f.type));
@@ -228,8 +221,8 @@ W type_where(const TypeFilter& f, const char* table, const char* type_col) {
 }  // namespace
 
 TypeCursor::TypeCursor(Session& s, const TypeFilter& f)
-    : TypeCursor(s, type_where<Where>(f, "en", "class"), type_where<Where>(f, "ev", "type"),
-                 f.entities, f.events, f.instance.has_value() && !f.episode) {}
+    : TypeCursor(s, type_where(f, "en", "class"), type_where(f, "ev", "type"), f.entities, f.events,
+                 f.instance.has_value() && !f.episode) {}
 
 namespace {
 std::string type_sql(const std::string& ent_where, const std::string& ev_where, bool ent, bool ev,
