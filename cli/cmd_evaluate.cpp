@@ -12,6 +12,7 @@
 
 #include "cli/command.h"
 #include "cli/costmap_options.h"
+#include "db/placements.h"
 #include "db/store.h"
 #include "generator/generator.h"
 #include "learner/evaluate.h"
@@ -40,9 +41,7 @@ bool looks_generated(const db::Store& store) {
     if (!std::regex_match(st.text(0), family)) return false;
     ++n;
   }
-  auto csv = store.prepare("SELECT count(*) FROM placements WHERE episode_id IS NULL");
-  csv.step();
-  return n > 0 && csv.int64(0) == 0;
+  return n > 0 && db::count_imported_placements(store) == 0;
 }
 
 std::vector<learner::SeatTruth> generator_seats() {

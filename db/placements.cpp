@@ -174,4 +174,10 @@ std::vector<int64_t> episodes_without_placements(const Store& store) {
   return ids;
 }
 
+int64_t count_imported_placements(const Store& store) {
+  auto q = store.prepare("SELECT count(*) FROM placements WHERE episode_id IS NULL");
+  q.step();
+  return q.int64(0);
+}
+
 }  // namespace placekb::db

@@ -94,5 +94,7 @@ void delete_imported_placements(const Store& store, std::string_view source);
 // Episodes without any placement row, by id: those that extraction has not seen (or
 // that have no grasps).
 std::vector<int64_t> episodes_without_placements(const Store& store);
+// How many rows came from CSV imports.
+int64_t count_imported_placements(const Store& store);
 
 }  // namespace placekb::db
