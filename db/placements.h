@@ -1,7 +1,8 @@
 // The `placements` table: one row per grasp extracted from an episode (the algorithm is
 // reasoner/placements.h, SPEC §3) or per imported row of a thesis CSV (reasoner/csv.h,
-// SPEC §1.4). This module is the table's only reader and writer: extraction and import
-// decide what goes in, learning and the queries read it back through here.
+// SPEC §1.4). This module is the table's owner: extraction and import decide what goes
+// in, learning and the queries read it back through here (db/aliases.h's resolve_type
+// probes its type column too).
 //
 // Rows: map-frame poses (x, y, yaw), the same in the surface's frame where its pose is
 // known (sx, sy, syaw), locations, times; a missing value is NULL. `complete` is 1 when

@@ -3,7 +3,9 @@
 // A chunk is up to kChunkSamples records of 8 little-endian float64
 // (t, x, y, z, qx, qy, qz, qw) for one entity, sorted by t. Chunks let ingest write
 // well above SQLite's single-row insert rate while "latest sample at or before t"
-// stays one B-tree probe plus a binary search.
+// stays a binary search over the entity's chunks (t_first) plus one inside a chunk.
+// This module is the only code that knows the layout: the chunk writer, the reader and
+// the samples as rows (`placekb poses`).
 #pragma once
 
 #include <cstdint>

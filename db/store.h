@@ -95,8 +95,8 @@ struct OpenOptions {
 // What a cache of stored rows compares to know that it is still valid: the stamp moves
 // with every row this connection writes (committed or not) and with every commit of
 // another connection that this connection's next read can see. Taken inside a read
-// transaction it describes that transaction's snapshot (see ReadSnapshot). Store::change_stamp()
-// takes one.
+// transaction it describes that transaction's snapshot (see ReadSnapshot).
+// Store::change_stamp() takes one.
 struct ChangeStamp {
   int64_t data_version = -1;  // PRAGMA data_version: other connections' commits
   int64_t changes = -1;       // Store::total_changes(): this connection's writes

@@ -1,6 +1,7 @@
 // Model building (SPEC §4): one model per (key, type, role) from the complete placements
 // of the store, persisted with a fingerprint of its input so that `learn` refits only what
-// changed. learn() is the only writer of models, model_components and model_relations.
+// changed. learn() is what writes models, model_components and model_relations (through
+// learner/model.h).
 //
 // Per (key, type) with at least min_samples complete placements:
 //  - storage: the from-poses; destination: the to-poses (map frame, or with frame

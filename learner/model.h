@@ -4,8 +4,9 @@
 // A model belongs to one (Key, type, role). Its components are 2-D Gaussians over the
 // placement position with a von Mises over yaw. Weights sum to 1 over a model's
 // components; they are knowledge (the favourite seat), never dropped.
-// This module is the only reader and writer of those tables; learn() (learner/learn.h)
-// is what writes models, queries only read them.
+// This module owns those tables: learn() (learner/learn.h) writes models through it,
+// costmaps read them through it. (prolog/learn4pl.cpp still reads them with its own SQL
+// until it follows issue 16.)
 #pragma once
 
 #include <Eigen/Core>
