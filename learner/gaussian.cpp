@@ -1,7 +1,5 @@
 #include "learner/gaussian.h"
 
-#include <Eigen/Cholesky>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,36 +7,48 @@
 
 namespace placekb::learner {
 
-Eigen::Matrix2d LogDensityTerm::precision() const {
+Eigen::Matrix2d PrecisionFactor::precision() const {
   Eigen::Matrix2d p;
   p << u00 * u00 + u01 * u01, u01 * u11, u01 * u11, u11 * u11;
   return p;
 }
 
+std::optional<PrecisionFactor> precision_factor(const Eigen::Matrix2d& cov) {
+  // cov = L L^T with L = [[l00, 0], [l10, l11]], read from the lower triangle.
+  const double a = cov(0, 0);
+  if (!(a > 0)) return std::nullopt;
+  const double l00 = std::sqrt(a);
+  const double l10 = cov(1, 0) / l00;
+  const double rest = cov(1, 1) - l10 * l10;
+  if (!(rest > 0)) return std::nullopt;
+  const double l11 = std::sqrt(rest);
+  // L^-1 column by column, as the triangular solve does: reciprocal pivots, then the
+  // off-diagonal entry eliminated and scaled.
+  const double i00 = 1.0 / l00, i11 = 1.0 / l11;
+  const PrecisionFactor u{i00, (-(i00 * l10)) * i11, i11};
+  if (!std::isfinite(u.u00) || !std::isfinite(u.u01) || !std::isfinite(u.u11)) return std::nullopt;
+  return u;
+}
+
 std::optional<LogDensityTerm> log_density_term(const Eigen::Vector2d& mean,
                                                const Eigen::Matrix2d& cov, double weight) {
-  Eigen::LLT<Eigen::Matrix2d> llt(cov);
-  if (llt.info() != Eigen::Success) return std::nullopt;
-  const Eigen::Matrix2d linv = llt.matrixL().solve(Eigen::Matrix2d::Identity());
-  const Eigen::Matrix2d u = linv.transpose();
-  const double log_det = std::log(u(0, 0)) + std::log(u(1, 1));
-  if (!std::isfinite(log_det) || !u.allFinite()) return std::nullopt;
-  return LogDensityTerm{mean.x(), mean.y(),
-                        u(0, 0),  u(0, 1),
-                        u(1, 1),  std::log(weight) + log_det - std::log(2 * std::numbers::pi)};
+  const auto u = precision_factor(cov);
+  if (!u) return std::nullopt;
+  const double log_det = std::log(u->u00) + std::log(u->u11);
+  return LogDensityTerm{mean.x(), mean.y(), *u,
+                        std::log(weight) + log_det - std::log(2 * std::numbers::pi)};
 }
 
 std::optional<LogDensityTerm> log_density_term(const Gaussian& g) {
   return log_density_term(g.mean, g.cov, g.weight);
 }
 
-double log_normal(const Gaussian& g, const Eigen::Vector2d& x) {
-  const auto t = log_density_term(g.mean, g.cov);
-  return t ? (*t)(x.x(), x.y()) : -std::numeric_limits<double>::infinity();
-}
-
 double normal(const Gaussian& g, const Eigen::Vector2d& x) {
-  return std::exp(log_normal(g, x));
+  const auto u = precision_factor(g.cov);
+  if (!u) return 0;
+  constexpr double kInv2Pi = 0.5 * std::numbers::inv_pi;
+  return u->u00 * u->u11 * kInv2Pi *
+         std::exp(-0.5 * u->sq_norm(x.x() - g.mean.x(), x.y() - g.mean.y()));
 }
 
 double log_sum_exp(std::span<const double> a) {

@@ -126,8 +126,8 @@ double mixture_peak(const std::vector<Component>& components) {
   double best = 0;
   std::vector<Eigen::Matrix2d> inv;  // the precisions, 0 for a component without a density
   for (const auto& c : components) {
-    const auto t = log_density_term(c.mean, c.cov);
-    inv.push_back(t ? t->precision() : Eigen::Matrix2d::Zero());
+    const auto u = precision_factor(c.cov);
+    inv.push_back(u ? u->precision() : Eigen::Matrix2d::Zero());
   }
   for (const auto& start : components) {
     Eigen::Vector2d x = start.mean;
