@@ -10,6 +10,7 @@
 
 #include "cli/command.h"
 #include "cli/json.h"
+#include "db/placements.h"
 #include "db/store.h"
 #include "reasoner/csv.h"
 #include "reasoner/placements.h"
@@ -20,7 +21,7 @@ using placekb::cli::json_number;
 using placekb::cli::json_string;
 
 using placekb::Pose2D;
-using placekb::reasoner::Placement;
+using placekb::db::Placement;
 
 std::string json_opt(const std::optional<std::string>& s) {
   return s ? json_string(*s) : "null";
@@ -101,7 +102,7 @@ const placekb::cli::Registrar reg{
       return [o](const placekb::cli::Context& ctx) {
         auto store = placekb::db::Store::open(ctx.db_path);
         placekb::reasoner::refresh_placements(store);
-        placekb::reasoner::PlacementFilter f;
+        placekb::db::PlacementFilter f;
         if (!o->episode.empty()) f.episode = o->episode;
         if (!o->type.empty()) f.type = o->type;
         f.complete_only = o->complete;
@@ -109,9 +110,9 @@ const placekb::cli::Registrar reg{
           placekb::reasoner::export_csv(store, std::cout, f);
           std::cout.flush();
         } else if (o->json) {
-          print_json(placekb::reasoner::list_placements(store, f));
+          print_json(placekb::db::list_placements(store, f));
         } else {
-          print_table(placekb::reasoner::list_placements(store, f));
+          print_table(placekb::db::list_placements(store, f));
         }
         return 0;
       };
