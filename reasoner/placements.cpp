@@ -17,9 +17,8 @@ struct Candidate {
   bool supported;  // SupportedBySituation (else TouchingSituation)
   bool surface;    // partner kind is 'surface'
   double start;
-  std::string name;  // partner entity name
-  int64_t pk;
-  std::string cls;
+  std::string name;            // partner entity name
+  std::string cls;             // partner entity class
   std::optional<Pose2D> pose;  // the partner entity's own pose, if stored
 };
 
@@ -44,7 +43,7 @@ class Extractor {
     // Contacts of one entity whose closed interval meets [lo, hi]. A NULL end is
     // open-ended; a contact without a start time cannot be placed in time and is ignored.
     contacts_ = store.prepare(R"sql(
-      SELECT ev.type = 'SupportedBySituation', ev.start_time, s.pk, s.name, s.kind, s.class,
+      SELECT ev.type = 'SupportedBySituation', ev.start_time, s.name, s.kind, s.class,
              s.x, s.y, s.qx, s.qy, s.qz, s.qw
       FROM event_participants po
       JOIN events ev ON ev.pk = po.event_pk
@@ -70,19 +69,18 @@ class Extractor {
     contacts_.bind_all(object_pk, episode_id_, lo, hi);
     std::optional<Candidate> best;
     while (contacts_.step()) {
-      Candidate c{contacts_.int64(0) != 0,
-                  contacts_.text_view(4) == "surface",
-                  contacts_.real(1),
-                  contacts_.text(3),
-                  contacts_.int64(2),
-                  contacts_.text(5),
-                  std::nullopt};
+      Candidate c{.supported = contacts_.int64(0) != 0,
+                  .surface = contacts_.text_view(3) == "surface",
+                  .start = contacts_.real(1),
+                  .name = contacts_.text(2),
+                  .cls = contacts_.text(4),
+                  .pose = std::nullopt};
       bool has_pose = true;
-      for (int col = 6; col <= 11; ++col) has_pose = has_pose && !contacts_.is_null(col);
+      for (int col = 5; col <= 10; ++col) has_pose = has_pose && !contacts_.is_null(col);
       if (has_pose) {
-        c.pose = Pose2D{contacts_.real(6), contacts_.real(7),
-                        yaw_from_quaternion(contacts_.real(8), contacts_.real(9),
-                                            contacts_.real(10), contacts_.real(11))};
+        c.pose = Pose2D{contacts_.real(5), contacts_.real(6),
+                        yaw_from_quaternion(contacts_.real(7), contacts_.real(8), contacts_.real(9),
+                                            contacts_.real(10))};
       }
       if (!best || better(c, *best)) best = std::move(c);
     }
