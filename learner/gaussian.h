@@ -4,9 +4,9 @@
 //   N(x; mu, Sigma) = det U / (2 pi) * exp(-|U^T (x - mu)|^2 / 2),
 //   log(w N(x; mu, Sigma)) = ln w + ln det U - ln(2 pi) - |U^T (x - mu)|^2 / 2.
 // The E-step (learner/gmm.cpp), the costmap's coverage and density (learner/costmap.cpp),
-// its grid (learner/grid.cpp) and held-out scoring (learner/evaluate.cpp) all evaluate
-// PrecisionFactor below, in the log form or the plain one. A covariance that is not
-// positive definite has no density.
+// its grid (learner/grid.cpp: a per-row form of the same precision and offset) and
+// held-out scoring (learner/evaluate.cpp) all start from PrecisionFactor below, in the
+// log form or the plain one. A covariance that is not positive definite has no density.
 #pragma once
 
 #include <Eigen/Core>

@@ -41,13 +41,22 @@ Box grid_box(const Costmap& cm) {
 
 namespace {
 
-// The weighted log density of each component that has one (learner/gaussian.h); a
-// component of weight 0 adds nothing and is left out.
-std::vector<LogDensityTerm> prepare(const std::vector<Component>& components) {
-  std::vector<LogDensityTerm> out;
+// One component's density along a grid row, in the fast per-row form: w N = coef *
+// exp(-(a dx^2 + 2 b dx dy + c dy^2) / 2) with [[a, b], [b, c]] the precision and coef =
+// w det U / (2 pi), both from the component's LogDensityTerm (learner/gaussian.h).
+struct RowTerm {
+  double mx, my, a, b, c, coef;
+};
+
+// The components that have a density; one of weight 0 adds nothing and is left out.
+std::vector<RowTerm> prepare(const std::vector<Component>& components) {
+  std::vector<RowTerm> out;
   for (const auto& k : components) {
     if (!(k.weight > 0)) continue;
-    if (auto t = log_density_term(k)) out.push_back(*t);
+    const auto t = log_density_term(k);
+    if (!t) continue;
+    const Eigen::Matrix2d p = t->u.precision();
+    out.push_back({t->mx, t->my, p(0, 0), p(0, 1), p(1, 1), std::exp(t->offset)});
   }
   return out;
 }
@@ -94,16 +103,21 @@ Grid make_grid_at(const std::vector<Component>& components, double origin_x, dou
   g.values.assign(static_cast<size_t>(g.cols) * g.rows, 0.0);
   if (g.values.empty()) return g;
 
-  // Row by row: the log densities of one component along a row first (a loop the
-  // compiler vectorises, the row's y terms hoisted), then their exponentials.
+  // Row by row: the exponents of one component along a row first (a loop the compiler
+  // vectorises, the row's y terms hoisted), then their exponentials.
   const auto terms = prepare(components);
   std::vector<double> ex(g.cols);
   for (int r = 0; r < g.rows; ++r) {
     double* row = g.values.data() + static_cast<size_t>(r) * g.cols;
     const double y = g.origin_y + (r + 0.5) * resolution;
-    for (const auto& t : terms) {
-      for (int i = 0; i < g.cols; ++i) ex[i] = t(g.origin_x + (i + 0.5) * resolution, y);
-      for (int i = 0; i < g.cols; ++i) row[i] += std::exp(ex[i]);
+    for (const auto& p : terms) {
+      const double dy = y - p.my;
+      const double cy = p.c * dy * dy, by = 2 * p.b * dy;
+      for (int i = 0; i < g.cols; ++i) {
+        const double d = g.origin_x + (i + 0.5) * resolution - p.mx;
+        ex[i] = -0.5 * ((p.a * d + by) * d + cy);
+      }
+      for (int i = 0; i < g.cols; ++i) row[i] += p.coef * std::exp(ex[i]);
     }
   }
   g.peak = *std::max_element(g.values.begin(), g.values.end());
