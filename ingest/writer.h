@@ -52,17 +52,17 @@ class Writer {
   void abort();  // drops the episode begun last (per-episode transactions only)
 
  private:
+  int64_t insert_entity(const Entity& en);  // the entities row of en in the current episode
   const db::Store& store_;
   Options opts_;
   bool per_episode_txn_;
   db::Statement find_, delete_, insert_episode_, insert_entity_, insert_event_, insert_part_,
-      insert_sub_, upsert_surface_, set_hash_;
+      insert_sub_, set_hash_;
   std::optional<db::Transaction> txn_;
   std::optional<db::PoseChunkWriter> poses_;
   EpisodeSource src_;
   EpisodeResult current_;
   std::vector<int64_t> entity_pks_;  // by local index
-  std::string kitchen_;
 };
 
 }  // namespace placekb::ingest

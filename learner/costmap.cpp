@@ -3,15 +3,14 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <set>
 
 #include "base/geometry.h"
-#include "reasoner/aliases.h"
+#include "db/aliases.h"
+#include "db/surfaces.h"
 
 namespace placekb::learner {
 
@@ -59,69 +58,6 @@ Key resolve_key(const db::Store& store, const KeyFilter& filter) {
   return resolve_key(stored_keys(store), filter);
 }
 
-// ---- surfaces --------------------------------------------------------------------
-
-namespace {
-
-std::optional<Box> surface_row(const db::Store& store, const std::string& kitchen,
-                               const std::string& name) {
-  auto st = store.prepare(
-      "SELECT x, y, qx, qy, qz, qw, sx, sy FROM surfaces WHERE kitchen = ? AND name = ?");
-  st.bind_all(kitchen, name);
-  if (!st.step()) return std::nullopt;
-  const double x = st.real(0), y = st.real(1);
-  const double qx = st.real(2), qy = st.real(3), qz = st.real(4), qw = st.real(5);
-  const double yaw = std::atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz));
-  const double hx = st.real(6) / 2, hy = st.real(7) / 2;
-  const double c = std::abs(std::cos(yaw)), s = std::abs(std::sin(yaw));
-  const double ex = c * hx + s * hy, ey = s * hx + c * hy;
-  return Box{x - ex, y - ey, x + ex, y + ey};
-}
-
-std::optional<Pose2D> surface_pose_row(const db::Store& store, const std::string& kitchen,
-                                       const std::string& name) {
-  auto st =
-      store.prepare("SELECT x, y, qx, qy, qz, qw FROM surfaces WHERE kitchen = ? AND name = ?");
-  st.bind_all(kitchen, name);
-  if (!st.step()) return std::nullopt;
-  return Pose2D{st.real(0), st.real(1),
-                yaw_from_quaternion(st.real(2), st.real(3), st.real(4), st.real(5))};
-}
-
-std::optional<Pose2D> surface_pose(const db::Store& store, const std::string& kitchen,
-                                   const std::string& name) {
-  if (auto p = surface_pose_row(store, kitchen, name)) return p;
-  auto us = name.rfind('_');
-  if (us != std::string::npos && us > 0)
-    return surface_pose_row(store, kitchen, name.substr(0, us));
-  return std::nullopt;
-}
-
-}  // namespace
-
-std::optional<Box> surface_extent(const db::Store& store, const std::string& kitchen,
-                                  const std::string& name) {
-  if (auto b = surface_row(store, kitchen, name)) return b;
-  // An entity name such as IslandArea_a1B2 falls back to its class, IslandArea.
-  auto us = name.rfind('_');
-  if (us != std::string::npos && us > 0) return surface_row(store, kitchen, name.substr(0, us));
-  return std::nullopt;
-}
-
-void set_surface(const db::Store& store, const std::string& kitchen, const std::string& name,
-                 double x, double y, double z, double yaw, double sx, double sy, double sz) {
-  if (kitchen.empty() || name.empty())
-    throw Error(Error::Kind::InvalidArgument, "surface kitchen and name must not be empty");
-  if (!(sx > 0) || !(sy > 0) || !(sz >= 0))
-    throw Error(Error::Kind::InvalidArgument,
-                fmt::format("surface size must be positive, not {} x {} x {}", sx, sy, sz));
-  auto st = store.prepare(
-      "INSERT OR REPLACE INTO surfaces(kitchen, name, x, y, z, qx, qy, qz, qw, sx, sy, sz) "
-      "VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
-  st.bind_all(kitchen, name, x, y, z, 0.0, 0.0, std::sin(yaw / 2), std::cos(yaw / 2), sx, sy, sz);
-  st.run();
-}
-
 // ---- small helpers ---------------------------------------------------------------
 
 Weights parse_weights(std::string_view s) {
@@ -147,19 +83,9 @@ const char* rule_name(CostmapRule r) {
   return "empty";
 }
 
-double normal_density(const Eigen::Vector2d& p, const Eigen::Vector2d& mean,
-                      const Eigen::Matrix2d& cov) {
-  const double a = cov(0, 0), b = cov(0, 1), c = cov(1, 1);
-  const double det = a * c - b * b;
-  if (!(det > 0)) return 0;
-  const double dx = p.x() - mean.x(), dy = p.y() - mean.y();
-  const double q = (c * dx * dx - 2 * b * dx * dy + a * dy * dy) / det;
-  return std::exp(-0.5 * q) / (2 * std::numbers::pi * std::sqrt(det));
-}
-
 double mixture_density(const std::vector<Component>& components, const Eigen::Vector2d& p) {
   double sum = 0;
-  for (const auto& c : components) sum += c.weight * normal_density(p, c.mean, c.cov);
+  for (const auto& c : components) sum += c.weight * normal(c, p);
   return sum;
 }
 
@@ -171,7 +97,7 @@ int covered_component(const Model& m, double x, double y) {
   double best_v = -1;
   const Eigen::Vector2d p(x, y);
   for (const auto& c : m.components) {
-    const double v = c.weight * normal_density(p, c.mean, c.cov);
+    const double v = c.weight * normal(c, p);
     if (v > best_v || (v == best_v && c.index < best)) {
       best_v = v;
       best = c.index;
@@ -194,22 +120,16 @@ struct CostmapEngine::Cache {
   std::map<std::pair<std::string, std::string>, std::optional<Pose2D>> poses;
 };
 
-CostmapEngine::CostmapEngine(const db::Store& store)
-    : store_(store), data_version_(store.prepare("PRAGMA data_version")), cache_(new Cache) {}
+CostmapEngine::CostmapEngine(const db::Store& store) : store_(store), cache_(new Cache) {}
 
 CostmapEngine::~CostmapEngine() = default;
 
 void CostmapEngine::revalidate() {
-  // data_version changes when another connection commits; total_changes when this one
-  // writes. Either drops every cached row.
-  data_version_.reset();
-  int64_t dv = data_version_.step() ? data_version_.int64(0) : -1;
-  data_version_.reset();
-  int64_t ch = sqlite3_total_changes64(store_.handle());
-  if (dv != seen_data_version_ || ch != seen_changes_) {
+  // Another connection's commit or a write of this one drops every cached row.
+  const db::ChangeStamp now = store_.change_stamp();
+  if (now != seen_) {
     cache_ = std::make_unique<Cache>();
-    seen_data_version_ = dv;
-    seen_changes_ = ch;
+    seen_ = now;
   }
 }
 
@@ -237,7 +157,7 @@ const std::vector<Relation>& CostmapEngine::relations(const Key& key, const std:
 const std::vector<std::string>& CostmapEngine::resolve(const std::string& name) {
   auto it = cache_->resolved.find(name);
   if (it == cache_->resolved.end())
-    it = cache_->resolved.emplace(name, reasoner::resolve_type(store_, name)).first;
+    it = cache_->resolved.emplace(name, db::resolve_type(store_, name)).first;
   return it->second;
 }
 
@@ -288,7 +208,8 @@ Costmap CostmapEngine::query(const CostmapQuery& q) {
     auto sk = std::make_pair(q.key.kitchen, *out.surface);
     auto it = cache_->surfaces.find(sk);
     if (it == cache_->surfaces.end())
-      it = cache_->surfaces.emplace(sk, surface_extent(store_, q.key.kitchen, *out.surface)).first;
+      it = cache_->surfaces.emplace(sk, db::surface_extent(store_, q.key.kitchen, *out.surface))
+               .first;
     out.surface_box = it->second;
   }
 
@@ -301,7 +222,7 @@ Costmap CostmapEngine::query(const CostmapQuery& q) {
     auto sk = std::make_pair(m.key.kitchen, name);
     auto it = cache_->poses.find(sk);
     if (it == cache_->poses.end())
-      it = cache_->poses.emplace(sk, surface_pose(store_, m.key.kitchen, name)).first;
+      it = cache_->poses.emplace(sk, db::surface_pose(store_, m.key.kitchen, name)).first;
     if (!it->second)
       throw Error(Error::Kind::NotFound,
                   fmt::format("the {} model of {} is in the frame of surface '{}', whose pose is "

@@ -2,18 +2,17 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Dense>
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <set>
-#include <sstream>
 
 #include "base/error.h"
-#include "reasoner/csv.h"
-#include "reasoner/placements.h"
+#include "db/placements.h"
+#include "db/surfaces.h"
+#include "learner/gaussian.h"
 
 namespace placekb::learner {
 
@@ -21,71 +20,18 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// ---- footprints ------------------------------------------------------------------
-
-struct Corners {
-  Eigen::Vector2d c[4];
-};
-
-Corners box_corners(const Footprint& f, const Pose& p) {
-  const Eigen::Vector2d u(std::cos(p.yaw), std::sin(p.yaw)), v(-u.y(), u.x());
-  const Eigen::Vector2d o(p.x, p.y);
-  const double a = f.length / 2, b = f.width / 2;
-  return {{o + a * u + b * v, o - a * u + b * v, o - a * u - b * v, o + a * u - b * v}};
-}
-
-// Separating axis test of two convex quadrilaterals.
-bool boxes_overlap(const Corners& A, const Corners& B) {
-  for (const Corners* P : {&A, &B}) {
-    for (int e = 0; e < 2; ++e) {
-      const Eigen::Vector2d edge = P->c[e + 1] - P->c[e];
-      const Eigen::Vector2d axis(-edge.y(), edge.x());
-      double amin = std::numeric_limits<double>::infinity(), amax = -amin;
-      double bmin = amin, bmax = -amin;
-      for (int i = 0; i < 4; ++i) {
-        const double pa = axis.dot(A.c[i]), pb = axis.dot(B.c[i]);
-        amin = std::min(amin, pa);
-        amax = std::max(amax, pa);
-        bmin = std::min(bmin, pb);
-        bmax = std::max(bmax, pb);
-      }
-      if (amax <= bmin || bmax <= amin) return false;
-    }
-  }
-  return true;
-}
-
-bool circle_box_overlap(const Footprint& circle, const Pose& pc, const Footprint& box,
-                        const Pose& pb) {
-  // The circle's centre in the box's frame, then the nearest point of the box.
-  const double dx = pc.x - pb.x, dy = pc.y - pb.y;
-  const double c = std::cos(pb.yaw), s = std::sin(pb.yaw);
-  const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
-  const double qx = std::clamp(lx, -box.length / 2, box.length / 2);
-  const double qy = std::clamp(ly, -box.width / 2, box.width / 2);
-  const double r = circle.length / 2;
-  return (lx - qx) * (lx - qx) + (ly - qy) * (ly - qy) < r * r;
-}
-
 // ---- densities -------------------------------------------------------------------
 
+// log of the mixture density (learned weights) at p; components of weight 0 and without
+// a density add nothing.
 double log_mixture(const std::vector<Component>& comps, const Eigen::Vector2d& p) {
-  double best = -std::numeric_limits<double>::infinity();
   std::vector<double> terms;
   terms.reserve(comps.size());
   for (const Component& c : comps) {
     if (!(c.weight > 0)) continue;
-    const Eigen::Vector2d d = p - c.mean;
-    const double det = c.cov.determinant();
-    const double maha = d.dot(c.cov.ldlt().solve(d));
-    const double t = std::log(c.weight) - std::log(2 * kPi) - 0.5 * std::log(det) - 0.5 * maha;
-    terms.push_back(t);
-    best = std::max(best, t);
+    if (auto t = log_density_term(c)) terms.push_back((*t)(p.x(), p.y()));
   }
-  if (terms.empty()) return -std::numeric_limits<double>::infinity();
-  double sum = 0;
-  for (double t : terms) sum += std::exp(t - best);
-  return best + std::log(sum);
+  return log_sum_exp(terms);
 }
 
 Box grow(Box b, double x, double y) {
@@ -112,26 +58,26 @@ std::string mode(const std::map<std::string, int>& counts) {
   return best;
 }
 
-using Rows = std::vector<reasoner::Placement>;
+using Rows = std::vector<db::Placement>;
 
 Rows key_rows(const db::Store& store, const Key& key) {
-  reasoner::PlacementFilter f;
+  db::PlacementFilter f;
   f.complete_only = true;
   f.kitchen = key.kitchen;
   f.human = key.human;
   f.context = key.context;
   f.table = key.table;
   Rows out;
-  for (auto& p : reasoner::list_placements(store, f))
+  for (auto& p : db::list_placements(store, f))
     if (p.to && p.to_location) out.push_back(std::move(p));
   return out;
 }
 
 Key placements_key(const db::Store& store, const KeyFilter& filter) {
-  reasoner::PlacementFilter f;
+  db::PlacementFilter f;
   f.complete_only = true;
   std::set<Key> keys;
-  for (const auto& p : reasoner::list_placements(store, f))
+  for (const auto& p : db::list_placements(store, f))
     keys.insert(Key{p.kitchen, p.human, p.context, p.table});
   if (keys.empty()) throw Error(Error::Kind::NotFound, "no complete placements in the store");
   return resolve_key(std::vector<Key>(keys.begin(), keys.end()), filter);
@@ -163,7 +109,7 @@ SurfaceBoxes surface_boxes(const db::Store& store, const Key& key, const Rows& r
     b = b ? grow(*b, p.to->x, p.to->y) : Box{p.to->x, p.to->y, p.to->x, p.to->y};
   }
   for (const auto& [surface, b] : pts) {
-    if (auto s = surface_extent(store, key.kitchen, surface)) {
+    if (auto s = db::surface_extent(store, key.kitchen, surface)) {
       out.box[surface] = grow(grow(*s, b->xmin, b->ymin), b->xmax, b->ymax);
       out.source[surface] = "surfaces";
     } else {
@@ -427,91 +373,6 @@ SimReport simulate(const db::Store& store, CostmapEngine& engine, const Key& key
 }  // namespace
 
 // ---- public ----------------------------------------------------------------------
-
-FootprintTable default_footprints() {
-  using S = Footprint::Shape;
-  return {
-      {"BowlLarge", {S::Circle, 0.16, 0.16}},
-      {"PlateClassic28", {S::Circle, 0.28, 0.28}},
-      {"SpoonSoup", {S::Box, 0.18, 0.04}},
-      {"SpoonDessert", {S::Box, 0.14, 0.03}},
-      {"KnifeTable", {S::Box, 0.22, 0.025}},
-      {"ForkTable", {S::Box, 0.19, 0.03}},
-      {"Cup", {S::Circle, 0.09, 0.09}},
-      {"GlassRound", {S::Circle, 0.08, 0.08}},
-      {"GlassTall", {S::Circle, 0.07, 0.07}},
-      {"JaNougatBits", {S::Box, 0.19, 0.07}},
-      {"KoellnMuesliKnusperHonigNuss", {S::Box, 0.19, 0.07}},
-      {"KoellnMuesliCranberry", {S::Box, 0.19, 0.07}},
-      {"BaerenMarkeFrischeAlpenmilch38", {S::Box, 0.07, 0.07}},
-      {"HohesCOrange", {S::Circle, 0.08, 0.08}},
-      {"*", {S::Circle, 0.10, 0.10}},
-  };
-}
-
-FootprintTable read_footprints(const std::string& path, FootprintTable base) {
-  std::ifstream in(path);
-  if (!in) throw Error(Error::Kind::InvalidInput, fmt::format("{}: cannot open", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const auto records = reasoner::parse_csv(ss.str(), path);
-  for (size_t i = 0; i < records.size(); ++i) {
-    const auto& rec = records[i];
-    if (i == 0) continue;  // header
-    if (rec.fields.size() == 1 && rec.fields[0].empty()) continue;
-    auto bad = [&](const std::string& what) {
-      return Error(Error::Kind::InvalidInput,
-                   fmt::format("{}:{}: {} (expected type,shape,length,width with shape circle or "
-                               "box and sizes in metres)",
-                               path, rec.line, what));
-    };
-    if (rec.fields.size() < 3 || rec.fields.size() > 4) throw bad("wrong number of fields");
-    Footprint f;
-    if (rec.fields[1] == "circle")
-      f.shape = Footprint::Shape::Circle;
-    else if (rec.fields[1] == "box")
-      f.shape = Footprint::Shape::Box;
-    else
-      throw bad(fmt::format("unknown shape '{}'", rec.fields[1]));
-    auto number = [&](const std::string& s) {
-      size_t used = 0;
-      double v = 0;
-      try {
-        v = std::stod(s, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != s.size() || s.empty() || !(v > 0)) throw bad(fmt::format("bad size '{}'", s));
-      return v;
-    };
-    f.length = number(rec.fields[2]);
-    if (f.shape == Footprint::Shape::Box) {
-      if (rec.fields.size() < 4) throw bad("a box needs a width");
-      f.width = number(rec.fields[3]);
-    } else {
-      f.width = f.length;
-    }
-    base[rec.fields[0]] = f;
-  }
-  return base;
-}
-
-Footprint footprint_of(const FootprintTable& t, const std::string& type) {
-  if (auto it = t.find(type); it != t.end()) return it->second;
-  if (auto it = t.find("*"); it != t.end()) return it->second;
-  return {};
-}
-
-bool footprints_overlap(const Footprint& a, const Pose& pa, const Footprint& b, const Pose& pb) {
-  using S = Footprint::Shape;
-  if (a.shape == S::Circle && b.shape == S::Circle) {
-    const double r = (a.length + b.length) / 2;
-    return std::hypot(pa.x - pb.x, pa.y - pb.y) < r;
-  }
-  if (a.shape == S::Circle) return circle_box_overlap(a, pa, b, pb);
-  if (b.shape == S::Circle) return circle_box_overlap(b, pb, a, pa);
-  return boxes_overlap(box_corners(a, pa), box_corners(b, pb));
-}
 
 std::vector<PlannedObject> plan_table(CostmapEngine& engine, const Key& key, int seats,
                                       const std::vector<std::string>& objects, Sampler& sampler) {

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 namespace placekb::learner {
 
@@ -42,19 +41,22 @@ Box grid_box(const Costmap& cm) {
 
 namespace {
 
-// One component prepared for evaluation: density = coef * exp(-(a dx^2 + 2 b dx dy + c dy^2)/2).
-struct Prepared {
+// One component's density along a grid row, in the fast per-row form: w N = coef *
+// exp(-(a dx^2 + 2 b dx dy + c dy^2) / 2) with [[a, b], [b, c]] the precision and coef =
+// w det U / (2 pi), both from the component's LogDensityTerm (learner/gaussian.h).
+struct RowTerm {
   double mx, my, a, b, c, coef;
 };
 
-std::vector<Prepared> prepare(const std::vector<Component>& components) {
-  std::vector<Prepared> out;
+// The components that have a density; one of weight 0 adds nothing and is left out.
+std::vector<RowTerm> prepare(const std::vector<Component>& components) {
+  std::vector<RowTerm> out;
   for (const auto& k : components) {
-    const double xx = k.cov(0, 0), xy = k.cov(0, 1), yy = k.cov(1, 1);
-    const double det = xx * yy - xy * xy;
-    if (!(det > 0) || !(k.weight > 0)) continue;
-    out.push_back({k.mean.x(), k.mean.y(), yy / det, -xy / det, xx / det,
-                   k.weight / (2 * std::numbers::pi * std::sqrt(det))});
+    if (!(k.weight > 0)) continue;
+    const auto t = log_density_term(k);
+    if (!t) continue;
+    const Eigen::Matrix2d p = t->u.precision();
+    out.push_back({t->mx, t->my, p(0, 0), p(0, 1), p(1, 1), std::exp(t->offset)});
   }
   return out;
 }
@@ -101,12 +103,14 @@ Grid make_grid_at(const std::vector<Component>& components, double origin_x, dou
   g.values.assign(static_cast<size_t>(g.cols) * g.rows, 0.0);
   if (g.values.empty()) return g;
 
-  const auto prep = prepare(components);
+  // Row by row: the exponents of one component along a row first (a loop the compiler
+  // vectorises, the row's y terms hoisted), then their exponentials.
+  const auto terms = prepare(components);
   std::vector<double> ex(g.cols);
   for (int r = 0; r < g.rows; ++r) {
     double* row = g.values.data() + static_cast<size_t>(r) * g.cols;
     const double y = g.origin_y + (r + 0.5) * resolution;
-    for (const auto& p : prep) {
+    for (const auto& p : terms) {
       const double dy = y - p.my;
       const double cy = p.c * dy * dy, by = 2 * p.b * dy;
       for (int i = 0; i < g.cols; ++i) {
@@ -134,10 +138,10 @@ double mixture_peak(const std::vector<Component>& components) {
   // Fixed-point (mean-shift) iteration for a Gaussian mixture's modes:
   // x <- (sum_k r_k Sigma_k^-1)^-1 sum_k r_k Sigma_k^-1 mu_k, r_k = w_k N_k(x).
   double best = 0;
-  std::vector<Eigen::Matrix2d> inv;
+  std::vector<Eigen::Matrix2d> inv;  // the precisions, 0 for a component without a density
   for (const auto& c : components) {
-    inv.push_back(c.cov.determinant() > 0 ? Eigen::Matrix2d(c.cov.inverse())
-                                          : Eigen::Matrix2d::Zero());
+    const auto u = precision_factor(c.cov);
+    inv.push_back(u ? u->precision() : Eigen::Matrix2d::Zero());
   }
   for (const auto& start : components) {
     Eigen::Vector2d x = start.mean;
@@ -146,8 +150,7 @@ double mixture_peak(const std::vector<Component>& components) {
       Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
       Eigen::Vector2d v = Eigen::Vector2d::Zero();
       for (size_t k = 0; k < components.size(); ++k) {
-        const double r =
-            components[k].weight * normal_density(x, components[k].mean, components[k].cov);
+        const double r = components[k].weight * normal(components[k], x);
         A += r * inv[k];
         v += r * inv[k] * components[k].mean;
       }

@@ -1,6 +1,7 @@
 // Model building (SPEC §4): one model per (key, type, role) from the complete placements
 // of the store, persisted with a fingerprint of its input so that `learn` refits only what
-// changed. learn() is the only writer of models, model_components and model_relations.
+// changed. learn() is what writes models, model_components and model_relations (through
+// learner/model.h).
 //
 // Per (key, type) with at least min_samples complete placements:
 //  - storage: the from-poses; destination: the to-poses (map frame, or with frame
@@ -58,8 +59,9 @@ struct LearnReport {
   size_t relations = 0;
 };
 
-// Extracts placements of newly ingested episodes first (reasoner::refresh_placements).
-// Throws Error(InvalidArgument) for bad options, Error(Permission/Database) when the
+// Learns from the placements rows as they are: a caller whose episodes may lack their
+// rows (ingested without extraction) calls reasoner::refresh_placements first, as `placekb
+// learn` does. Throws Error(InvalidArgument) for bad options, Error(Permission/Database) when the
 // store cannot be written.
 LearnReport learn(const db::Store& store, const LearnOptions& opts = {});
 

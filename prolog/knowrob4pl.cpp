@@ -282,7 +282,7 @@ foreign_t pl_actor_traj(term_t a0, int, control_t ctx) {
 }
 
 // placement(?Episode, ?Object, ?Type, -storage(S,X,Y,Yaw), -destination(S,X,Y,Yaw), ?Arm)
-struct PlacementCursor : RowCursor<reasoner::Placement> {
+struct PlacementCursor : RowCursor<db::Placement> {
   std::array<bool, 6> bound{};
 };
 
@@ -305,14 +305,14 @@ foreign_t pl_placement(term_t a0, int arity, control_t ctx) {
   return nondet<PlacementCursor>(
       ctx,
       [&] {
-        reasoner::PlacementFilter f;
+        db::PlacementFilter f;
         f.episode = get_opt_text(a0);
         auto object = get_opt_text(a0 + 1);
         f.type = get_opt_type(a0 + 2);
         auto arm = get_opt_text(a0 + 5);
         const auto& conn = connection();
         auto c = std::make_unique<PlacementCursor>();
-        for (auto& p : reasoner::list_placements(conn->store, f)) {
+        for (auto& p : db::list_placements(conn->store, f)) {
           if (object && p.object != *object) continue;
           if (arm && p.arm != *arm) continue;
           c->rows.push_back(std::move(p));

@@ -12,12 +12,13 @@
 #include <array>
 #include <set>
 
+#include "db/aliases.h"
 #include "learner/learn.h"
 #include "learner/model.h"
 #include "prolog/pl_install.h"
 #include "prolog/pl_support.h"
 #include "prolog/store4pl.h"
-#include "reasoner/aliases.h"
+#include "reasoner/placements.h"
 
 namespace placekb::pl {
 
@@ -66,7 +67,7 @@ KeyPattern get_key(term_t t) {
 std::optional<std::set<std::string>> type_set(const db::Store& s,
                                               const std::optional<std::string>& name) {
   if (!name) return std::nullopt;
-  auto v = reasoner::resolve_type(s, *name);
+  auto v = db::resolve_type(s, *name);
   return std::set<std::string>(v.begin(), v.end());
 }
 
@@ -225,6 +226,9 @@ foreign_t pl_placekb_learn(term_t a0, int, control_t ctx) {
     }
     if (opt.has(kStorage)) o.storage_components = count(kStorage, 0);
     if (opt.has(kForce)) o.force = get_bool(opt[kForce]);
+    // Episodes an older placekb ingested without placements get them first, as
+    // `placekb learn` does (learner::learn reads placements only).
+    reasoner::refresh_placements(current_store());
     learner::LearnReport r = learner::learn(current_store(), o);
     if (!opt.has(kReport)) return true;
     static const functor_t f_report = functor("learn_report", 3);

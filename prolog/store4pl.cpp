@@ -29,7 +29,6 @@
 #include "prolog/store4pl.h"
 
 #include <SWI-Stream.h>
-#include <sqlite3.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -45,30 +44,28 @@ namespace placekb::pl {
 // ---- connections ------------------------------------------------------------------
 
 Connection::Connection(const std::string& path, bool read_only)
-    : store(db::Store::open(path, db::OpenOptions{.read_only = read_only, .create = !read_only})),
+    // Memory-mapped reads avoid a pread per page on the pose chunks' overflow pages.
+    : store(db::Store::open(path, db::OpenOptions{.read_only = read_only,
+                                                  .create = !read_only,
+                                                  .mmap_bytes = int64_t{256} << 20})),
       session(store),
-      poses(store) {
-  // Memory-mapped reads avoid a pread per page on the pose chunks' overflow pages.
-  store.exec("PRAGMA mmap_size = 268435456");
-  pin = store.prepare("SELECT 1 FROM sqlite_schema");
-}
+      poses(store) {}
 
 Connection::~Connection() {
-  pin = db::Statement();
+  pin.reset();
 }
 
 void Connection::refresh() {
   auto now = std::chrono::steady_clock::now();
-  if (pinned && now - pinned_at < kPinRenewal) return;
+  if (pin && now - pinned_at < kPinRenewal) return;
   unpin();
-  pinned = pin.step();
+  pin.emplace(store);
   pinned_at = now;
 }
 
 void Connection::unpin() {
   poses.release();
   pin.reset();
-  pinned = false;
 }
 
 namespace {
@@ -151,16 +148,6 @@ void set_current_locked(StoreHandle* h, atom_t a) {
   if (a) PL_register_atom(a);
   g_current = h;
   g_current_atom = a;
-}
-
-// Prepared statements on the connection, pooled ones included. The one place where the
-// Prolog layer reaches past db::Store into SQLite (Store::handle()); to be replaced by a
-// db API that counts them.
-int64_t count_prepared_statements(const db::Store& store) {
-  int64_t n = 0;
-  sqlite3* db = store.handle();
-  for (sqlite3_stmt* s = sqlite3_next_stmt(db, nullptr); s; s = sqlite3_next_stmt(db, s)) ++n;
-  return n;
 }
 
 // Resident set size from /proc/self/statm (pages), 0 when unreadable.
@@ -274,11 +261,11 @@ foreign_t pl_statistics(term_t a0, int, control_t ctx) {
   return guarded(ctx, [&] {
     int64_t stmts = 0, pooled = 0;
     if (tl_conn.conn) {
-      stmts = count_prepared_statements(tl_conn.conn->store);
+      stmts = static_cast<int64_t>(tl_conn.conn->store.prepared_statements());
       pooled = static_cast<int64_t>(tl_conn.conn->session.pooled_statements());
     }
     return unify_int64(a0, open_cursors().load()) && unify_int64(a0 + 1, stmts) &&
-           unify_int64(a0 + 2, pooled) && unify_int64(a0 + 3, sqlite3_memory_used()) &&
+           unify_int64(a0 + 2, pooled) && unify_int64(a0 + 3, db::Store::memory_used()) &&
            unify_int64(a0 + 4, resident_set_bytes());
   });
 }

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "db/store.h"
@@ -16,12 +17,12 @@ namespace placekb::pl {
 // One thread's connection to one store. Read snapshots are *pinned*: starting an SQLite
 // read transaction costs several system calls (WAL-index and file locks; 10-15 us on the
 // virtual machines we measured), more than actor_pose's whole budget. So a connection
-// keeps one statement stepped (which holds its read transaction open) and renews it when
-// it is older than kPinRenewal at the start of a predicate call (refresh()).
-// Consequences: a thread sees other connections' commits up to kPinRenewal late (WAL
-// snapshot isolation, as ever, just a little longer), and a thread that stops querying
-// keeps its snapshot, which holds back WAL checkpoints, until its next query,
-// placekb_close or its exit. Writes (placekb_ingest) release the pin first (unpin()).
+// keeps a db::ReadSnapshot (a stepped statement holding its read transaction open) and renews it
+// when it is older than kPinRenewal at the start of a predicate call (refresh()). Consequences: a
+// thread sees other connections' commits up to kPinRenewal late (WAL snapshot isolation, as ever,
+// just a little longer), and a thread that stops querying keeps its snapshot, which holds back WAL
+// checkpoints, until its next query, placekb_close or its exit. Writes (placekb_ingest) release the
+// pin first (unpin()).
 //
 // REQUIRES: used by the thread that opened it only (db::Store is one thread per
 // connection); cursors that outlive a call share it through a shared_ptr.
@@ -39,8 +40,7 @@ struct Connection {
   db::Store store;
   reasoner::Session session;
   reasoner::PoseQuery poses;
-  db::Statement pin;
-  bool pinned = false;
+  std::optional<db::ReadSnapshot> pin;  // see kPinRenewal (store4pl.cpp)
   std::chrono::steady_clock::time_point pinned_at{};
 };
 

@@ -1,7 +1,6 @@
 #include "reasoner/query.h"
 
 #include <fmt/format.h>
-#include <sqlite3.h>
 
 #include <algorithm>
 #include <cmath>
@@ -23,58 +22,6 @@ std::string local_type_name(std::string_view type) {
     return std::string(type.substr(colon + 1));
   }
   return std::string(type);
-}
-
-// ---- Session ------------------------------------------------------------------------
-
-namespace {
-constexpr size_t kMaxIdlePerSql = 8;  // nested uses of one query beyond this re-prepare
-}
-
-Session::Lease::~Lease() {
-  give_back();
-}
-
-Session::Lease::Lease(Lease&& o) noexcept
-    : session_(std::exchange(o.session_, nullptr)), key_(o.key_), st_(std::move(o.st_)) {}
-
-Session::Lease& Session::Lease::operator=(Lease&& o) noexcept {
-  if (this != &o) {
-    give_back();
-    session_ = std::exchange(o.session_, nullptr);
-    key_ = o.key_;
-    st_ = std::move(o.st_);
-  }
-  return *this;
-}
-
-void Session::Lease::give_back() noexcept {
-  if (!session_ || !st_) return;
-  st_.reset();
-  try {
-    auto& idle = session_->pool_[*key_];
-    if (idle.size() < kMaxIdlePerSql) idle.push_back(std::move(st_));
-  } catch (...) {
-    // Out of memory while pooling: the statement is simply finalized.
-  }
-  session_ = nullptr;
-  st_ = db::Statement();
-}
-
-Session::Lease Session::acquire(const std::string& sql) {
-  auto it = pool_.try_emplace(sql).first;
-  if (!it->second.empty()) {
-    db::Statement st = std::move(it->second.back());
-    it->second.pop_back();
-    return Lease(this, &it->first, std::move(st));
-  }
-  return Lease(this, &it->first, store_->prepare(sql));
-}
-
-size_t Session::pooled_statements() const {
-  size_t n = 0;
-  for (const auto& [sql, v] : pool_) n += v.size();
-  return n;
 }
 
 // ---- Cursor -------------------------------------------------------------------------
@@ -100,16 +47,15 @@ Cursor::Cursor(Session& s, const std::string& sql, const std::vector<Value>& val
 // ---- episodes -----------------------------------------------------------------------
 
 namespace {
-template <class W>
-W episode_where(const std::optional<std::string>& name) {
-  W w;
+Cursor::Where episode_where(const std::optional<std::string>& name) {
+  Cursor::Where w;
   if (name) w.add("ep.name = ?", *name);
   return w;
 }
 }  // namespace
 
 EpisodeCursor::EpisodeCursor(Session& s, const std::optional<std::string>& name)
-    : EpisodeCursor(s, episode_where<Where>(name)) {}
+    : EpisodeCursor(s, episode_where(name)) {}
 
 EpisodeCursor::EpisodeCursor(Session& s, Where w)
     : Cursor(s,
@@ -125,9 +71,8 @@ EpisodeCursor::EpisodeCursor(Session& s, Where w)
 // ---- events -------------------------------------------------------------------------
 
 namespace {
-template <class W>
-W event_where(const EventFilter& f) {
-  W w;
+Cursor::Where event_where(const EventFilter& f) {
+  Cursor::Where w;
   if (f.episode) w.add("ep.name = ?", *f.episode);
   if (f.event) w.add("ev.name = ?", *f.event);
   if (f.type) w.add("ev.type = ?", local_type_name(*f.type));
@@ -140,8 +85,7 @@ W event_where(const EventFilter& f) {
 }
 }  // namespace
 
-EventCursor::EventCursor(Session& s, const EventFilter& f)
-    : EventCursor(s, event_where<Where>(f)) {}
+EventCursor::EventCursor(Session& s, const EventFilter& f) : EventCursor(s, event_where(f)) {}
 
 EventCursor::EventCursor(Session& s, Where w)
     : Cursor(s,
@@ -169,9 +113,8 @@ std::string_view role_name(Role r) {
 }
 
 namespace {
-template <class W>
-W participant_where(const ParticipantFilter& f) {
-  W w;
+Cursor::Where participant_where(const ParticipantFilter& f) {
+  Cursor::Where w;
   w.add("p.role = ?", std::string(role_name(f.role)));
   if (f.episode) w.add("ep.name = ?", *f.episode);
   if (f.event) w.add("ev.name = ?", *f.event);
@@ -202,16 +145,15 @@ std::string participant_sql(const std::string& where, bool distinct, bool classe
 
 ParticipantCursor::ParticipantCursor(Session& s, const ParticipantFilter& f)
     : Cursor(s,
-             participant_sql(participant_where<Where>(f).sql, f.event.has_value() && !f.episode,
+             participant_sql(participant_where(f).sql, f.event.has_value() && !f.episode,
                              f.classes_only),
-             participant_where<Where>(f).values) {}
+             participant_where(f).values) {}
 
 // ---- contacts -----------------------------------------------------------------------
 
 namespace {
-template <class W>
-W contact_where(const ContactFilter& f) {
-  W w;
+Cursor::Where contact_where(const ContactFilter& f) {
+  Cursor::Where w;
   if (f.episode) w.add("ep.name = ?", *f.episode);
   if (f.event) w.add("ev.name = ?", *f.event);
   if (f.a) w.add("a.name = ?", *f.a);
@@ -221,7 +163,7 @@ W contact_where(const ContactFilter& f) {
 }  // namespace
 
 ContactCursor::ContactCursor(Session& s, const ContactFilter& f)
-    : ContactCursor(s, contact_where<Where>(f)) {}
+    : ContactCursor(s, contact_where(f)) {}
 
 ContactCursor::ContactCursor(Session& s, Where w)
     : Cursor(s,
@@ -239,9 +181,8 @@ ContactCursor::ContactCursor(Session& s, Where w)
 // ---- supports -----------------------------------------------------------------------
 
 namespace {
-template <class W>
-W support_where(const SupportFilter& f) {
-  W w;
+Cursor::Where support_where(const SupportFilter& f) {
+  Cursor::Where w;
   if (f.episode) w.add("ep.name = ?", *f.episode);
   if (f.object) w.add("o.name = ?", *f.object);
   if (f.surface) w.add("su.name = ?", *f.surface);
@@ -252,7 +193,7 @@ W support_where(const SupportFilter& f) {
 }  // namespace
 
 SupportCursor::SupportCursor(Session& s, const SupportFilter& f)
-    : SupportCursor(s, support_where<Where>(f)) {}
+    : SupportCursor(s, support_where(f)) {}
 
 SupportCursor::SupportCursor(Session& s, Where w)
     : Cursor(s,
@@ -270,9 +211,8 @@ SupportCursor::SupportCursor(Session& s, Where w)
 // ---- types --------------------------------------------------------------------------
 
 namespace {
-template <class W>
-W type_where(const TypeFilter& f, const char* table, const char* type_col) {
-  W w;
+Cursor::Where type_where(const TypeFilter& f, const char* table, const char* type_col) {
+  Cursor::Where w;
   if (f.episode) w.add("ep.name = ?", *f.episode);
   if (f.instance) w.add(fmt::format("{}.name = ?", table), *f.instance);
   if (f.type) w.add(fmt::format("{}.{} = ?", table, type_col), local_type_name(*f.type));
@@ -281,8 +221,8 @@ W type_where(const TypeFilter& f, const char* table, const char* type_col) {
 }  // namespace
 
 TypeCursor::TypeCursor(Session& s, const TypeFilter& f)
-    : TypeCursor(s, type_where<Where>(f, "en", "class"), type_where<Where>(f, "ev", "type"),
-                 f.entities, f.events, f.instance.has_value() && !f.episode) {}
+    : TypeCursor(s, type_where(f, "en", "class"), type_where(f, "ev", "type"), f.entities, f.events,
+                 f.instance.has_value() && !f.episode) {}
 
 namespace {
 std::string type_sql(const std::string& ent_where, const std::string& ev_where, bool ent, bool ev,
@@ -324,93 +264,9 @@ TypeCursor::TypeCursor(Session& s, Where ent, Where ev, bool with_ent, bool with
 // ---- poses --------------------------------------------------------------------------
 
 PoseQuery::PoseQuery(const db::Store& store)
-    : store_(&store),
-      reader_(store),
-      dir_(store.prepare(
-          "SELECT t_first, pk FROM pose_chunks WHERE entity_pk = ? ORDER BY t_first")),
+    : reader_(store),
       episode_(store.prepare("SELECT id FROM episodes WHERE name = ?")),
       entity_(store.prepare("SELECT pk FROM entities WHERE episode_id = ? AND name = ?")) {}
-
-PoseQuery::~PoseQuery() {
-  release();
-}
-
-void PoseQuery::release() noexcept {
-  if (blob_) sqlite3_blob_close(blob_);
-  blob_ = nullptr;
-}
-
-unsigned PoseQuery::data_version() const {
-  unsigned version = 0;
-  sqlite3_file_control(store_->handle(), "main", SQLITE_FCNTL_DATA_VERSION, &version);
-  return version;
-}
-
-const PoseQuery::ChunkDir& PoseQuery::directory(int64_t entity_pk) {
-  const unsigned version = data_version();
-  if (version != dirs_version_) {
-    dirs_.clear();
-    dirs_version_ = version;
-    release();  // a replaced chunk may reuse the pk
-  }
-  auto it = dirs_.find(entity_pk);
-  if (it != dirs_.end()) return it->second;
-  if (dirs_.size() >= 64) dirs_.clear();  // bound the cache; directories are cheap to reload
-  ChunkDir d;
-  dir_.bind(1, entity_pk);
-  while (dir_.step()) {
-    d.t_first.push_back(dir_.real(0));
-    d.pk.push_back(dir_.int64(1));
-  }
-  dir_.reset();
-  return dirs_.emplace(entity_pk, std::move(d)).first->second;
-}
-
-std::optional<db::PoseSample> PoseQuery::at(int64_t entity_pk, double t) {
-  const ChunkDir& d = directory(entity_pk);
-  auto ub = std::upper_bound(d.t_first.begin(), d.t_first.end(), t);
-  if (ub == d.t_first.begin()) return std::nullopt;
-  const int64_t chunk = d.pk[static_cast<size_t>(ub - d.t_first.begin() - 1)];
-  sqlite3* db = store_->handle();
-  int rc = blob_ ? sqlite3_blob_reopen(blob_, chunk) : SQLITE_ERROR;
-  if (rc != SQLITE_OK) {
-    release();
-    rc = sqlite3_blob_open(db, "main", "pose_chunks", "data", chunk, 0, &blob_);
-    if (rc != SQLITE_OK) {
-      release();
-      db::check_sqlite(db, rc, "open pose chunk");
-    }
-  }
-  const int bytes = sqlite3_blob_bytes(blob_);
-  constexpr int kRec = static_cast<int>(sizeof(db::PoseSample));
-  if (bytes <= 0 || bytes % kRec != 0) {
-    throw Error(
-        Error::Kind::Database,
-        fmt::format("corrupt pose chunk {}: {} bytes is not a multiple of 64", chunk, bytes));
-  }
-  auto read = [&](void* out, int n, int offset) {
-    int r = sqlite3_blob_read(blob_, out, n, offset);
-    if (r != SQLITE_OK) {
-      release();
-      db::check_sqlite(db, r, "read pose chunk");
-    }
-  };
-  // First sample with sample.t > t; the chunk's first sample has t_first <= t.
-  int lo = 1, hi = bytes / kRec;
-  while (lo < hi) {
-    const int mid = (lo + hi) / 2;
-    double tm;
-    read(&tm, sizeof tm, mid * kRec);
-    if (tm <= t) {
-      lo = mid + 1;
-    } else {
-      hi = mid;
-    }
-  }
-  db::PoseSample s;
-  read(&s, kRec, (lo - 1) * kRec);
-  return s;
-}
 
 std::optional<int64_t> PoseQuery::episode_id(std::string_view episode) {
   episode_.bind(1, episode);
@@ -455,8 +311,8 @@ std::vector<db::PoseSample> PoseQuery::trajectory(int64_t entity_pk, double star
 }
 
 PoseQuery::Lookup PoseQuery::lookup(std::string_view episode, std::string_view actor) {
-  const unsigned version = data_version();
-  if (have_last_ && version == last_version_ && episode == last_episode_ && actor == last_actor_) {
+  const db::ChangeStamp stamp = reader_.stamp();
+  if (have_last_ && stamp == last_stamp_ && episode == last_episode_ && actor == last_actor_) {
     return {true, last_pk_};
   }
   auto ep = episode_id(episode);
@@ -465,9 +321,8 @@ PoseQuery::Lookup PoseQuery::lookup(std::string_view episode, std::string_view a
   if (!pk) return {true, std::nullopt};
   last_episode_.assign(episode);
   last_actor_.assign(actor);
-  last_episode_id_ = *ep;
   last_pk_ = *pk;
-  last_version_ = version;
+  last_stamp_ = stamp;
   have_last_ = true;
   return {true, pk};
 }

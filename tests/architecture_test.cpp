@@ -57,6 +57,21 @@ struct Violation {
   std::string include;
 };
 
+const fs::path kRoot = PLACEKB_SOURCE_DIR;
+
+// Every .h/.cpp below the given top-level folders, as paths relative to the root.
+std::vector<fs::path> sources(const std::vector<std::string>& folders) {
+  std::vector<fs::path> out;
+  for (const auto& f : folders) {
+    for (const auto& e : fs::recursive_directory_iterator(kRoot / f)) {
+      const auto ext = e.path().extension();
+      if (e.is_regular_file() && (ext == ".h" || ext == ".cpp"))
+        out.push_back(fs::relative(e.path(), kRoot));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("every #include follows the layers of docs/architecture.md", "[architecture]") {
@@ -115,4 +130,32 @@ TEST_CASE("the layer table itself has no cycle", "[architecture]") {
     if (state[f] == 0 && visit(f)) cycle.push_back(f);
   INFO(fmt::format("cycle through {}", fmt::join(cycle, " <- ")));
   CHECK(cycle.empty());
+}
+
+TEST_CASE("a table with an owner is read and written by its owner only") {
+  // SQL naming a table, outside db/schema.cpp (which defines them all).
+  const std::map<std::string, std::set<std::string>> owners = {
+      {"surfaces", {"db/surfaces.cpp"}},
+      {"type_aliases", {"db/aliases.cpp"}},
+      // resolve_type's rule "a stored VR type wins over an alias" probes the types that
+      // placements, models and entities hold (db/aliases.cpp).
+      {"placements", {"db/placements.cpp", "db/aliases.cpp"}},
+      // `placekb stats` sums the chunks' sample counts (the n column, not the layout).
+      {"pose_chunks", {"db/poses.cpp", "cli/cmd_stats.cpp"}},
+      {"models", {"learner/model.cpp", "db/aliases.cpp"}},
+      {"model_components", {"learner/model.cpp"}},
+      {"model_relations", {"learner/model.cpp"}},
+  };
+  const std::regex sql(R"re(\b(FROM|JOIN|INTO|UPDATE)\s+([a-z_]+)\b)re");
+  for (const auto& file :
+       sources({"base", "db", "ingest", "reasoner", "learner", "prolog", "cli"})) {
+    if (file == "db/schema.cpp") continue;
+    const std::string text = read_file(kRoot / file);
+    for (std::sregex_iterator it(text.begin(), text.end(), sql), end; it != end; ++it) {
+      auto owner = owners.find((*it)[2]);
+      if (owner == owners.end()) continue;
+      INFO(file.string() << ": " << it->str());
+      CHECK(owner->second.count(file.string()) == 1);
+    }
+  }
 }
