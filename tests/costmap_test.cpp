@@ -1,6 +1,8 @@
 // learner/costmap: the SPEC §5 query on hand-built models (every expected set is worked
 // out by hand from the construction below), and the thesis chapter-5 scenarios on the
 // real CSV (expected sets recomputed here from the learned means).
+// One file of some 550 lines because it is the specification of one query: each case is
+// a scenario of SPEC §5, and splitting them by step would hide which rule a case pins.
 #include "learner/costmap.h"
 
 #include <Eigen/LU>

@@ -4,6 +4,8 @@
 // Expected values come from outside the generator: the table extent and family counts
 // from issue 6 / the thesis's Table 1, storage locations from thesis_placements.csv
 // (read at run time), geometry recomputed here from the seat's facing angle.
+// Some 700 lines because each habit of docs/generator.md is one case over one shared
+// generated data set (generating is the slow part); a split would generate it twice.
 #include <simdjson.h>
 
 #include <sys/wait.h>

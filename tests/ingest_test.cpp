@@ -1,5 +1,7 @@
 // ingest: JSON event logs, RawData pose streams (both forms, concatenated and one per
 // line, across read windows), pairing, idempotency, --replace, --keep-going, --jobs.
+// Some 550 lines because every case builds on the same small episodes written at the top;
+// the error cases and OWL logs have their own files (ingest_errors_test, ingest_owl_test).
 #include <fmt/format.h>
 
 #include <cmath>
