@@ -61,3 +61,10 @@ endforeach()
 # attaches it and runs a query through it (issue 15).
 add_test(NAME pack_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pack_install_test.sh ${CMAKE_SOURCE_DIR})
 set_tests_properties(pack_install PROPERTIES TIMEOUT 1200)
+
+# Every shell command and swipl session of README.md, run against this build in a
+# temporary directory (issue 15): a README that tells users something that fails is a bug.
+add_test(NAME readme COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.py
+  ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${PLACEKB_SHARED_DATA})
+set_tests_properties(readme PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+  ENVIRONMENT "PLACEKB_SHARED_DATA=${PLACEKB_SHARED_DATA}${PLACEKB_CXX_TEST_ENV}")

@@ -16,6 +16,8 @@ A ```prolog block after a command that starts an interactive `swipl` is that ses
 its `?- Goal.` queries run in one swipl process started the same way; each must succeed or
 fail, never raise an error (a query whose expected answer in the README is `false.` may
 fail). Exit 0 when everything passed, 1 otherwise; 77 (skipped) when SHARED_DATA is absent.
+Under ASan, $PLACEKB_SWIPL names a wrapper that preloads the sanitizer runtimes; it
+replaces the README's `swipl`.
 """
 import os, re, shlex, subprocess, sys, tempfile
 
@@ -82,6 +84,7 @@ env = dict(os.environ)
 env["PATH"] = build + os.pathsep + env.get("PATH", "")
 env.pop("PLACEKB_DB", None)
 
+swipl = os.environ.get("PLACEKB_SWIPL", "swipl")
 failures, ran = [], 0
 swipl_cmd = None
 for lang, lineno, text in blocks:
@@ -97,7 +100,7 @@ for lang, lineno, text in blocks:
         path = os.path.join(tmp, f"session_{lineno}.pl")
         with open(path, "w") as f:
             f.write(script)
-        argv = shlex.split(swipl_cmd) + [path]
+        argv = [swipl] + shlex.split(swipl_cmd)[1:] + [path]
         p = subprocess.run(argv, cwd=tmp, env=env, stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT, text=True)
         ran += len(goals)
@@ -117,6 +120,8 @@ for lang, lineno, text in blocks:
             swipl_cmd = " ".join(shlex.quote(w) for w in words)  # the next prolog block
             continue
         shell = cmd.replace("../shared/data", shared)
+        if words[0] == "swipl":
+            shell = shlex.quote(swipl) + shell[len("swipl"):]
         p = subprocess.run(["bash", "-c", shell], cwd=tmp, env=env, stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT, text=True, stdin=subprocess.DEVNULL)
         ran += 1
