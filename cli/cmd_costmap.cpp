@@ -8,6 +8,7 @@
 
 #include "cli/command.h"
 #include "cli/costmap_options.h"
+#include "cli/validators.h"
 #include "db/store.h"
 #include "learner/costmap.h"
 #include "learner/grid.h"
@@ -32,6 +33,7 @@ struct Options {
 void print_table(const learner::Costmap& cm) {
   fmt::print("{} ({}) on {}  [{}/{}/{}/{}]\n", cm.type, learner::role_name(cm.role),
              cm.surface.value_or("?"), cm.key.kitchen, cm.key.human, cm.key.context, cm.key.table);
+  fmt::print("type: {}\n", cli::resolution_text(cm.resolution));
   std::string rule = learner::rule_name(cm.rule);
   if (cm.rule == learner::CostmapRule::Relation) rule += " via " + cm.anchor;
   fmt::print("rule: {}\n", rule);
@@ -58,15 +60,15 @@ const cli::Registrar reg{
       sub.add_option("--placed", o->placed, "An object already placed, TYPE:X,Y (repeatable)");
       o->key.add(sub);
       sub.add_option("--resolution", o->resolution, "Grid cell size in metres")
-          ->check(CLI::PositiveNumber);
+          ->check(cli::positive_number());
       sub.add_option("--weights", o->weights, "learned (renormalised) or uniform")
           ->check(CLI::IsMember({"learned", "uniform"}));
       sub.add_flag("--json", o->json, "The full costmap with its grid as JSON");
       sub.add_option("--png", o->png, "Draw the costmap to this PNG file");
       sub.add_option("--svg", o->svg, "Draw the costmap to this SVG file");
       sub.add_option("--samples", o->samples, "Yaw arrows in the picture")
-          ->check(CLI::NonNegativeNumber);
-      sub.add_option("--seed", o->seed, "Seed of the pictured samples");
+          ->check(cli::int_range(0, 100000));
+      sub.add_option("--seed", o->seed, "Seed of the pictured samples")->check(cli::seed_range());
       return [o](const cli::Context& ctx) {
         auto placed = cli::parse_placed(o->placed);
         db::OpenOptions oo;

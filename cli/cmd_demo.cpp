@@ -1,16 +1,26 @@
-// `placekb demo [--dir DIR] [--episodes N] [--seed S]`: the whole pipeline in seconds.
-// Generates synthetic demonstrations (DIR/episodes, rewritten), ingests them into a fresh
-// store (DIR/demo.db, recreated), learns the placement models, answers the SPEC §5 query
-// "where does the spoon go, given a bowl on the table" and draws that costmap
-// (DIR/spoon_costmap.png). scripts/demo.sh (make demo) then runs examples/set_table.pl on
-// the same store.
+// `placekb demo [--dir DIR] [--episodes N] [--seed S] [--replace]`: the whole pipeline in
+// seconds. Generates synthetic demonstrations (DIR/episodes), ingests them into a fresh
+// store (DIR/demo.db), learns the placement models, answers the SPEC §5 query "where does
+// the spoon go, given a bowl on the table" and draws that costmap (DIR/spoon_costmap.png).
+// scripts/demo.sh (make demo) then runs examples/set_table.pl on the same store.
+//
+// Data safety (SPEC §11): the demo writes into a directory it made (missing or empty
+// before, then marked by DIR/.placekb-demo, which lists the files the demo wrote); a
+// directory that holds anything else is refused unless --replace. It deletes only files
+// it wrote (those the marker lists) and overwrites only its own file names; it says which
+// files of an earlier run or of the user's it replaced.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <vector>
 
 #include "cli/command.h"
+#include "cli/validators.h"
 #include "db/store.h"
 #include "generator/generator.h"
 #include "ingest/ingest.h"
@@ -30,7 +40,95 @@ struct Options {
   std::string dir = "placekb-demo";
   int episodes = 36;
   uint64_t seed = 1;
+  bool replace = false;
 };
+
+// The marker of a directory the demo made: a comment line, then the files the demo wrote
+// there, relative to it, one per line.
+constexpr const char* kMarker = ".placekb-demo";
+constexpr const char* kMarkerHeader =
+    "# placekb demo: this directory was made by `placekb demo`, which wrote the files below "
+    "and deletes or rewrites only these.";
+
+std::vector<std::string> read_marker(const fs::path& marker) {
+  std::ifstream in(marker);
+  std::vector<std::string> files;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    // Only plain relative paths inside the directory.
+    const fs::path p(line);
+    if (p.is_absolute() || line.find("..") != std::string::npos) continue;
+    files.push_back(line);
+  }
+  return files;
+}
+
+void write_marker(const fs::path& dir, const std::vector<std::string>& files) {
+  const fs::path tmp = dir / (std::string(kMarker) + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << kMarkerHeader << '\n';
+    for (const auto& f : files) out << f << '\n';
+    if (!out) throw Error(Error::Kind::Internal, fmt::format("demo: cannot write {}", tmp.string()));
+  }
+  fs::rename(tmp, dir / kMarker);
+}
+
+// Makes dir ready for the demo's files: refuses a directory the demo did not make (unless
+// replace), deletes what an earlier demo run wrote there (the files its marker lists).
+void prepare_dir(const fs::path& dir, bool replace) {
+  const fs::path marker = dir / kMarker;
+  std::error_code ec;
+  if (fs::exists(dir) && !fs::is_directory(dir))
+    throw Error(Error::Kind::Conflict,
+                fmt::format("demo: {} exists and is not a directory", dir.string()));
+  const bool ours = fs::exists(marker);
+  std::vector<std::string> foreign;
+  if (fs::is_directory(dir) && !ours) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      foreign.push_back(e.path().filename().string());
+      if (foreign.size() > 3) break;
+    }
+    if (!foreign.empty() && !replace) {
+      std::sort(foreign.begin(), foreign.end());
+      throw Error(
+          Error::Kind::Conflict,
+          fmt::format("demo: {} was not made by placekb demo (it holds {}{}); choose a new or "
+                      "empty --dir, or pass --replace to write the demo's files into it "
+                      "(files of the same names are replaced, nothing else is deleted)",
+                      dir.string(), fmt::join(foreign.begin(), foreign.begin() +
+                                                               std::min<size_t>(3, foreign.size()),
+                                              ", "),
+                      foreign.size() > 3 ? ", ..." : ""));
+    }
+  }
+  fs::create_directories(dir);
+  size_t removed = 0;
+  if (ours) {
+    // What an earlier run wrote; the user's own files stay.
+    for (const auto& f : read_marker(marker)) {
+      const fs::path p = dir / f;
+      if (fs::is_regular_file(fs::symlink_status(p)) && fs::remove(p, ec)) ++removed;
+    }
+    if (removed)
+      fmt::print("0. dir:      {}: removed the {} files of the previous demo run\n", dir.string(),
+                 removed);
+  }
+  write_marker(dir, {});
+}
+
+// The files the demo writes into dir, relative to it; existing ones (written by someone
+// else, under --replace) are reported as replaced.
+void note_replaced(const fs::path& dir, const std::vector<std::string>& files) {
+  std::vector<std::string> there;
+  for (const auto& f : files)
+    if (fs::exists(fs::symlink_status(dir / f))) there.push_back(f);
+  if (there.empty()) return;
+  fmt::print("0. dir:      --replace: replacing {} existing file{} in {}: {}{}\n", there.size(),
+             there.size() == 1 ? "" : "s", dir.string(),
+             fmt::join(there.begin(), there.begin() + std::min<size_t>(5, there.size()), ", "),
+             there.size() > 5 ? ", ..." : "");
+}
 
 class Stopwatch {
  public:
@@ -62,23 +160,37 @@ int run(const Options& o) {
   const fs::path episodes = dir / "episodes";
   const fs::path db = dir / "demo.db";
   const fs::path png = dir / "spoon_costmap.png";
-  fs::create_directories(dir);
-  fs::remove_all(episodes);
-  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db.string() + suffix);
+  prepare_dir(dir, o.replace);
 
-  // 1. Demonstrations.
+  // What this run writes: the episodes' files, the store, the picture.
   generator::GenOptions go;
   go.out_dir = episodes.string();
   go.episodes = o.episodes;
   go.seed = o.seed;
+  std::vector<std::string> files;
+  std::vector<std::string> episode_files;
+  for (const auto& e : generator::ground_truth(go).episodes) {
+    for (const char* kind : {"EventData_", "RawData_"}) {
+      const std::string f = fmt::format("episodes/{}{}.json", kind, e.name);
+      files.push_back(f);
+      episode_files.push_back((dir / f).string());
+    }
+  }
+  for (const char* f : {"demo.db", "demo.db-wal", "demo.db-shm", "spoon_costmap.png"})
+    files.push_back(f);
+  note_replaced(dir, files);
+  write_marker(dir, files);  // before writing, so that an interrupted run is cleaned up next time
+  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db.string() + suffix);
+
+  // 1. Demonstrations.
   const auto truth = generator::generate(go);
   fmt::print("1. generate: {} synthetic VR episodes ({} pose samples) in {}  [{:.2f} s]\n",
              truth.episodes.size(), truth.samples, episodes.string(), sw.lap());
 
-  // 2. Ingest.
+  // 2. Ingest: the files just written (not whatever else episodes/ holds).
   auto store = db::Store::open(db.string());
   ingest::Options io;
-  const auto rep = ingest::ingest_paths(store, {episodes.string()}, io);
+  const auto rep = ingest::ingest_paths(store, episode_files, io);
   uint64_t events = 0, samples = 0;
   for (const auto& e : rep.episodes) {
     events += e.events;
@@ -153,10 +265,15 @@ const cli::Registrar reg{
     [](CLI::App& sub) {
       auto o = std::make_shared<Options>();
       sub.add_option("--dir", o->dir,
-                     "Working directory (its episodes/ and demo.db are recreated)");
+                     "Working directory: new, empty, or made by an earlier demo (the demo "
+                     "rewrites only its own files there)");
       sub.add_option("--episodes", o->episodes, "Episodes to generate")
-          ->check(CLI::Range(1, 100000));
-      sub.add_option("--seed", o->seed, "Seed of the demonstrations and samples");
+          ->check(cli::int_range(1, 100000));
+      sub.add_option("--seed", o->seed, "Seed of the demonstrations and samples")
+          ->check(cli::seed_range());
+      sub.add_flag("--replace", o->replace,
+                   "Write into a --dir the demo did not make (files of the demo's names are "
+                   "replaced, nothing else is deleted)");
       return [o](const cli::Context&) { return run(*o); };
     }};
 

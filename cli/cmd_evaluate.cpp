@@ -7,10 +7,12 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <regex>
 
 #include "cli/command.h"
+#include "cli/validators.h"
 #include "cli/costmap_options.h"
 #include "db/placements.h"
 #include "db/store.h"
@@ -177,9 +179,11 @@ const cli::Registrar reg{
       auto o = std::make_shared<Options>();
       sub.add_flag("--json", o->json, "Machine-readable output");
       sub.add_option("--runs", o->eval.runs, "Simulation runs (run r uses seed S + r)")
-          ->check(CLI::NonNegativeNumber);
-      sub.add_option("--seats", o->eval.seats, "Seats the planner sets")->check(CLI::Range(1, 64));
-      sub.add_option("--seed", o->eval.seed, "Seed of the runs, the K-fold split and the fits");
+          ->check(cli::int_range(0, 1000000));
+      sub.add_option("--seats", o->eval.seats, "Seats the planner sets")
+          ->check(cli::int_range(1, 64));
+      sub.add_option("--seed", o->eval.seed, "Seed of the runs, the K-fold split and the fits")
+          ->check(cli::seed_range());
       sub.add_option("--objects", o->objects, "Objects per seat, in planning order (comma list)");
       sub.add_option("--footprints", o->footprints,
                      "CSV type,shape,length,width overriding the footprint table");
@@ -187,11 +191,11 @@ const cli::Registrar reg{
                      "Seat positions: generator (ground truth), model (bowl components) or auto")
           ->check(CLI::IsMember({"auto", "generator", "model"}));
       sub.add_option("--folds", o->eval.folds, "K for K-fold (placements without episodes)")
-          ->check(CLI::Range(2, 1000));
+          ->check(cli::int_range(2, 1000));
       sub.add_option("--min-samples", o->eval.min_samples, "As for learn")
-          ->check(CLI::PositiveNumber);
+          ->check(cli::int_range(1, std::numeric_limits<int>::max()));
       sub.add_option("--max-components", o->eval.max_components, "As for learn")
-          ->check(CLI::PositiveNumber);
+          ->check(cli::int_range(1, cli::kMaxComponentsLimit));
       sub.add_option("--only", o->only, "Run only the held-out fit or only the simulation")
           ->check(CLI::IsMember({"fit", "sim"}));
       o->key.add(sub);

@@ -7,6 +7,7 @@
 
 #include "base/error.h"
 #include "cli/command.h"
+#include "cli/validators.h"
 #include "generator/generator.h"
 
 namespace {
@@ -17,8 +18,9 @@ const placekb::cli::Registrar reg{
       sub.add_option("--out", opts->out_dir, "Directory to write the episodes into")->required();
       sub.add_option("--episodes", opts->episodes,
                      "Number of episodes (families in the thesis's proportions 5:11:9:11)")
-          ->check(CLI::Range(1, 1000000));
-      sub.add_option("--seed", opts->seed, "Random seed; the same seed gives the same files");
+          ->check(placekb::cli::int_range(1, 1000000));
+      sub.add_option("--seed", opts->seed, "Random seed; the same seed gives the same files")
+          ->check(placekb::cli::seed_range());
       sub.add_flag("--seats-random", opts->seats_random,
                    "Destinations uniformly random on the table (no structure to learn)");
       return [opts](const placekb::cli::Context& ctx) {

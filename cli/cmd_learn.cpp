@@ -1,14 +1,19 @@
 // `placekb learn [--criterion silhouette|bic] [--max-components N] [--min-samples N]
-// [--seed S] [--frame map|surface] [--storage-components N] [--force] [--json]`:
+// [--seed S] [--frame map|surface] [--storage-components N] [--force] [--replace] [--json]`:
 // fits (or reuses, when the input is unchanged) one model per key, type and role (SPEC §4)
-// and prints a summary table ending in "N refit, M reused".
+// and prints a summary table ending in "N refit, M reused", then what was not learned and
+// why: incomplete placements (no pose, no surface), types with too few placements,
+// placements whose surface frame is unknown. Models that no longer qualify are removed
+// only with --replace (else learn refuses and names them, SPEC §11).
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 #include <string>
 
 #include "cli/command.h"
 #include "cli/json.h"
+#include "cli/validators.h"
 #include "db/store.h"
 #include "learner/learn.h"
 #include "reasoner/placements.h"
@@ -22,6 +27,20 @@ using namespace placekb;
 
 std::string key_text(const learner::Key& k) {
   return fmt::format("{}/{}/{}/{}", k.kitchen, k.human, k.context, k.table);
+}
+
+std::string json_refs(const std::vector<learner::ModelRef>& refs) {
+  std::string out = "[";
+  for (size_t i = 0; i < refs.size(); ++i) {
+    const auto& m = refs[i];
+    out += fmt::format(
+        "{}{{\"kitchen\":{},\"human\":{},\"context\":{},\"table\":{},\"type\":{},"
+        "\"role\":{},\"n\":{}}}",
+        i ? "," : "", json_string(m.key.kitchen), json_string(m.key.human),
+        json_string(m.key.context), json_string(m.key.table), json_string(m.type),
+        json_string(learner::role_name(m.role)), m.n);
+  }
+  return out + "]";
 }
 
 void print_json(const learner::LearnReport& r) {
@@ -39,8 +58,57 @@ void print_json(const learner::LearnReport& r) {
         m.symbolic_location ? json_string(*m.symbolic_location) : "null", fmt::join(m.weights, ","),
         m.refit ? "true" : "false");
   }
-  fmt::print("\n],\"refit\":{},\"reused\":{},\"removed\":{},\"relations\":{}}}\n", r.refit,
-             r.reused, r.removed, r.relations);
+  const auto& p = r.placements;
+  std::string unknown = "[";
+  for (size_t i = 0; i < r.unknown_surfaces.size(); ++i) {
+    const auto& u = r.unknown_surfaces[i];
+    unknown += fmt::format("{}{{\"kitchen\":{},\"surface\":{},\"placements\":{}}}",
+                           i ? "," : "", json_string(u.kitchen), json_string(u.surface), u.rows);
+  }
+  unknown += "]";
+  fmt::print(
+      "\n],\"refit\":{},\"reused\":{},\"removed\":{},\"relations\":{},"
+      "\"placements\":{{\"total\":{},\"complete\":{},\"incomplete\":{},\"no_pose\":{},"
+      "\"no_surface\":{}}},\"skipped\":{},\"removed_models\":{},\"unknown_surfaces\":{}}}\n",
+      r.refit, r.reused, r.removed, r.relations, p.total, p.complete, p.total - p.complete,
+      p.no_pose, p.no_surface, json_refs(r.skipped), json_refs(r.removed_models), unknown);
+}
+
+// What was not learned, and why (after the table).
+void print_notes(const learner::LearnReport& r, const learner::LearnOptions& o) {
+  const auto& p = r.placements;
+  const int64_t incomplete = p.total - p.complete;
+  fmt::print("placements: {} complete, {} incomplete", p.complete, incomplete);
+  if (incomplete > 0)
+    fmt::print(" ({} without a pose, {} without a surface; incomplete placements are not "
+               "learned from)",
+               p.no_pose, p.no_surface);
+  fmt::print("\n");
+  for (const auto& u : r.unknown_surfaces)
+    fmt::print(
+        "left out: {} destination placements on {} (kitchen {}): the surface's pose is unknown, "
+        "so --frame surface cannot place them (placekb surface set {} {} ...)\n",
+        u.rows, u.surface, u.kitchen, u.kitchen, u.surface);
+  // Skipped models, one line per key (they come in key order).
+  for (size_t i = 0; i < r.skipped.size(); ++i) {
+    const auto& m = r.skipped[i];
+    if (i == 0 || !(r.skipped[i - 1].key == m.key))
+      fmt::print("{}skipped under {}, fewer than {} usable placements (--min-samples):",
+                 i ? "\n" : "", key_text(m.key), o.min_samples);
+    else
+      fmt::print(",");
+    fmt::print(" {} {} ({})", m.type, learner::role_name(m.role), m.n);
+    if (i + 1 == r.skipped.size()) fmt::print("\n");
+  }
+  for (const auto& m : r.removed_models)
+    fmt::print("removed: {} {} {} (now {} usable placements)\n", key_text(m.key), m.type,
+               learner::role_name(m.role), m.n);
+  if (r.models.empty()) {
+    fmt::print("no model was fitted: {}\n",
+               p.total == 0      ? "the store holds no placements (ingest or import-csv first)"
+               : p.complete == 0 ? "no placement is complete"
+                                 : "no type has enough usable placements");
+  }
 }
 
 void print_table(const learner::LearnReport& r) {
@@ -75,17 +143,21 @@ const cli::Registrar reg{
       sub.add_option("--criterion", a->criterion, "silhouette (default) or bic")
           ->check(CLI::IsMember({"silhouette", "bic"}));
       sub.add_option("--max-components", a->opts.max_components, "largest k tried (default 9)")
-          ->check(CLI::PositiveNumber);
+          ->check(cli::int_range(1, cli::kMaxComponentsLimit));
       sub.add_option("--min-samples", a->opts.min_samples,
                      "fewest complete placements for a model (default 10)")
-          ->check(CLI::PositiveNumber);
-      sub.add_option("--seed", a->opts.seed, "random seed of k-means (default 0)");
+          ->check(cli::int_range(1, std::numeric_limits<int>::max()));
+      sub.add_option("--seed", a->opts.seed, "random seed of k-means (default 0)")
+          ->check(cli::seed_range());
       sub.add_option("--frame", a->opts.frame, "map (default) or surface")
           ->check(CLI::IsMember({"map", "surface"}));
       sub.add_option("--storage-components", a->opts.storage_components,
                      "components of storage models (default 1; 0 = choose by criterion)")
-          ->check(CLI::NonNegativeNumber);
+          ->check(cli::int_range(0, cli::kMaxComponentsLimit));
       sub.add_flag("--force", a->opts.force, "refit even unchanged models");
+      sub.add_flag("--replace", a->opts.replace,
+                   "remove the models that no longer have enough placements (else learn "
+                   "refuses and names them)");
       sub.add_flag("--json", a->json, "print the summary as JSON");
       return [a](const cli::Context& ctx) {
         a->opts.criterion = learner::parse_criterion(a->criterion);
@@ -93,10 +165,12 @@ const cli::Registrar reg{
         // Episodes that were ingested without their placements get them first.
         reasoner::refresh_placements(store);
         learner::LearnReport r = learner::learn(store, a->opts);
-        if (a->json)
+        if (a->json) {
           print_json(r);
-        else
+        } else {
           print_table(r);
+          print_notes(r, a->opts);
+        }
         return 0;
       };
     }};

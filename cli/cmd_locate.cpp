@@ -1,5 +1,6 @@
 // `placekb locate TYPE [--storage] [--kitchen..--table..] [--json]`: the symbolic
-// location of TYPE (SPEC §4): where it is put (destination) or kept (storage).
+// location of TYPE (SPEC §4): where it is put (destination) or kept (storage). The first
+// line is the location, the second the VR type TYPE stood for ("type: cup -> GlassRound").
 #include <fmt/format.h>
 
 #include <memory>
@@ -33,16 +34,15 @@ const cli::Registrar reg{
         learner::CostmapEngine engine(store);
         const auto key = engine.resolve_key(o->key.filter());
         const auto role = o->key.role();
-        // The resolved type comes from a component-free query of the same rules.
-        const auto type = engine.query({o->type, key, role, {}, learner::Weights::Learned}).type;
-        const auto loc = engine.symbolic_location(type, key, role);
+        const auto resolved = engine.resolve_type(o->type, key, role);
+        const auto loc = engine.symbolic_location(resolved.type, key, role);
         if (o->json)
-          fmt::print(R"({{"type":{},"role":"{}","key":{},"location":{}}})"
+          fmt::print(R"({{"type":{},{},"role":"{}","key":{},"location":{}}})"
                      "\n",
-                     cli::json_string(type), learner::role_name(role), cli::json_key(key),
-                     cli::json_string(loc));
+                     cli::json_string(resolved.type), cli::json_resolution(resolved),
+                     learner::role_name(role), cli::json_key(key), cli::json_string(loc));
         else
-          fmt::print("{}\n", loc);
+          fmt::print("{}\ntype: {}\n", loc, cli::resolution_text(resolved));
         return 0;
       };
     }};

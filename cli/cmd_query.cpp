@@ -14,12 +14,14 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "base/error.h"
 #include "cli/command.h"
+#include "cli/validators.h"
 
 namespace {
 
@@ -39,7 +41,7 @@ const placekb::cli::Registrar reg{
       auto args = std::make_shared<QueryArgs>();
       sub.add_option("GOAL", args->goal, "Prolog goal, e.g. 'u_occurs(E, Ev, S, T)'")->required();
       sub.add_option("--limit", args->limit, "Print at most N solutions (0: all)")
-          ->check(CLI::NonNegativeNumber);
+          ->check(placekb::cli::int_range(0, std::numeric_limits<int>::max()));
       return [args](const placekb::cli::Context& ctx) -> int {
         const std::string swipl = env_or("PLACEKB_SWIPL", PLACEKB_SWIPL);
         const std::string src = env_or("PLACEKB_SOURCE_DIR", PLACEKB_SOURCE_DIR);

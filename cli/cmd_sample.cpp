@@ -1,13 +1,16 @@
 // `placekb sample TYPE [--placed TYPE:X,Y]... [-n N] [--seed S] [--storage]
 //  [--kitchen..--table..] [--weights learned|uniform] [--json]`: N seeded poses from the
-// costmap of TYPE, one "x y yaw" line each. An empty costmap prints nothing and says so
-// on stderr (exit 0: the query succeeded, nothing is left).
+// costmap of TYPE: a comment line "# type: cup -> GlassRound ..." naming the VR type used,
+// then one "x y yaw" line each. An empty costmap prints no poses and says so on stderr
+// (exit 0: the query succeeded, nothing is left). --json: {"type", "requested",
+// "candidates", "key", "role", "poses": [{"x","y","yaw"}...]}.
 #include <fmt/format.h>
 
 #include <memory>
 
 #include "cli/command.h"
 #include "cli/costmap_options.h"
+#include "cli/validators.h"
 #include "db/store.h"
 #include "learner/costmap.h"
 #include "learner/sampling.h"
@@ -20,7 +23,7 @@ struct Options {
   std::string type;
   std::vector<std::string> placed;
   cli::KeyOptions key;
-  size_t n = 10;
+  int64_t n = 10;
   uint64_t seed = 0;
   std::string weights = "learned";
   bool json = false;
@@ -31,8 +34,9 @@ const cli::Registrar reg{
       auto o = std::make_shared<Options>();
       sub.add_option("TYPE", o->type, "Object type: a VR type or an alias (spoon)")->required();
       sub.add_option("--placed", o->placed, "An object already placed, TYPE:X,Y (repeatable)");
-      sub.add_option("-n", o->n, "How many poses");
-      sub.add_option("--seed", o->seed, "Random seed (same seed, same poses)");
+      sub.add_option("-n", o->n, "How many poses")->check(cli::int_range<int64_t>(0, cli::kMaxSamplesLimit));
+      sub.add_option("--seed", o->seed, "Random seed (same seed, same poses)")
+          ->check(cli::seed_range());
       sub.add_option("--weights", o->weights, "learned (renormalised) or uniform")
           ->check(CLI::IsMember({"learned", "uniform"}));
       sub.add_flag("--json", o->json, "JSON output");
@@ -49,14 +53,19 @@ const cli::Registrar reg{
         if (cm.components.empty())
           fmt::print(stderr, "empty costmap for {}: no component is left\n", cm.type);
         else
-          poses = learner::sample_poses(cm.components, o->n, o->seed);
+          poses = learner::sample_poses(cm.components, static_cast<size_t>(o->n), o->seed);
         if (o->json) {
-          std::string out = "[";
+          std::string out =
+              fmt::format(R"({{"type":{},{},"key":{},"role":"{}","poses":[)",
+                          cli::json_string(cm.type), cli::json_resolution(cm.resolution),
+                          cli::json_key(cm.key), learner::role_name(cm.role));
           for (size_t i = 0; i < poses.size(); ++i)
             out += fmt::format(R"({}{{"x":{},"y":{},"yaw":{}}})", i ? "," : "", poses[i].x,
                                poses[i].y, poses[i].yaw);
-          fmt::print("{}]\n", out);
+          fmt::print("{}]}}\n", out);
         } else {
+          fmt::print("# type: {} ({})\n", cli::resolution_text(cm.resolution),
+                     learner::role_name(cm.role));
           for (const auto& p : poses) fmt::print("{:.5f} {:.5f} {:.5f}\n", p.x, p.y, p.yaw);
         }
         return 0;

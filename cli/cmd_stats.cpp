@@ -1,5 +1,6 @@
 // `placekb stats [--json]`: what the store holds. Totals, then per (kitchen, human,
-// context, table): episodes, pose samples, entities by kind and by class, events by type.
+// context, table): episodes, pose samples, entities by kind and by class, events by type;
+// then the CSV imports by name (the names `placekb remove --import` takes).
 #include <fmt/format.h>
 
 #include <map>
@@ -8,6 +9,7 @@
 
 #include "cli/command.h"
 #include "cli/json.h"
+#include "db/placements.h"
 #include "db/store.h"
 
 namespace {
@@ -109,8 +111,13 @@ const placekb::cli::Registrar reg{
             }
           }
         }
+        const auto imports = placekb::db::list_imports(store);
         if (*json) {
-          std::string out = "{" + json_group(total) + ",\"keys\":[";
+          std::string out = "{" + json_group(total) + ",\"imports\":[";
+          for (size_t i = 0; i < imports.size(); ++i)
+            out += fmt::format("{}{{\"name\":{},\"placements\":{}}}", i ? "," : "",
+                               json_string(imports[i].name), imports[i].rows);
+          out += "],\"keys\":[";
           bool first = true;
           for (const auto& [k, g] : groups) {
             out += fmt::format("{}{{\"kitchen\":{},\"human\":{},\"context\":{},\"table\":{},{}}}",
@@ -132,6 +139,10 @@ const placekb::cli::Registrar reg{
           print_counts("entities by kind", g.by_kind, "  ");
           print_counts("entities by class", g.by_class, "  ");
           print_counts("events by type", g.by_type, "  ");
+        }
+        if (!imports.empty()) {
+          fmt::print("\n{} CSV import{}:\n", imports.size(), imports.size() == 1 ? "" : "s");
+          for (const auto& i : imports) fmt::print("  {}  {} placements\n", i.name, i.rows);
         }
         return 0;
       };

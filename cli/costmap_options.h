@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,9 +41,9 @@ inline double parse_coordinate(const std::string& s, const std::string& whole) {
   const char* b = s.data();
   const char* e = b + s.size();
   auto [p, ec] = std::from_chars(b, e, v);
-  if (ec != std::errc() || p != e || s.empty())
+  if (ec != std::errc() || p != e || s.empty() || !std::isfinite(v))
     throw Error(Error::Kind::Usage,
-                fmt::format("--placed {}: expected TYPE:X,Y with numbers X and Y", whole));
+                fmt::format("--placed {}: expected TYPE:X,Y with finite numbers X and Y", whole));
   return v;
 }
 
@@ -65,6 +66,27 @@ inline std::vector<learner::PlacedObject> parse_placed(const std::vector<std::st
   return out;
 }
 
+// Which VR type the queried name stood for: "GlassRound", or "cup -> GlassRound (the one of
+// Cup, GlassRound with the most placements)".
+inline std::string resolution_text(const learner::TypeResolution& r) {
+  if (r.requested == r.type) return r.type;
+  std::string out = fmt::format("{} -> {}", r.requested, r.type);
+  if (r.candidates.size() > 1) {
+    std::string list;
+    for (const auto& c : r.candidates) list += (list.empty() ? "" : ", ") + c;
+    out += fmt::format(" (the one of {} with the most placements)", list);
+  }
+  return out;
+}
+
+// "requested":"cup","candidates":["Cup","GlassRound"] (to follow a "type" member).
+inline std::string json_resolution(const learner::TypeResolution& r) {
+  std::string out = fmt::format(R"("requested":{},"candidates":[)", json_string(r.requested));
+  for (size_t i = 0; i < r.candidates.size(); ++i)
+    out += (i ? "," : "") + json_string(r.candidates[i]);
+  return out + "]";
+}
+
 inline std::string json_key(const learner::Key& k) {
   return fmt::format(R"({{"kitchen":{},"human":{},"context":{},"table":{}}})",
                      json_string(k.kitchen), json_string(k.human), json_string(k.context),
@@ -81,8 +103,9 @@ inline std::string json_component(const learner::Component& c) {
 // The whole costmap; grid is omitted (null) when not given.
 inline std::string json_costmap(const learner::Costmap& cm, const learner::Grid* grid) {
   std::string out =
-      fmt::format(R"({{"type":{},"key":{},"role":"{}","surface":{},"rule":"{}","anchor":{},)",
-                  json_string(cm.type), json_key(cm.key), learner::role_name(cm.role),
+      fmt::format(R"({{"type":{},{},"key":{},"role":"{}","surface":{},"rule":"{}","anchor":{},)",
+                  json_string(cm.type), json_resolution(cm.resolution), json_key(cm.key),
+                  learner::role_name(cm.role),
                   cm.surface ? json_string(*cm.surface) : "null", learner::rule_name(cm.rule),
                   cm.anchor.empty() ? "null" : json_string(cm.anchor));
   out += "\"placed\":[";

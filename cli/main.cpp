@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <map>
+#include <vector>
 
 #include "base/error.h"
 #include "base/version.h"
@@ -23,9 +24,13 @@ int main(int argc, char** argv) {
   CLI::App app{"placekb: learn object placements from VR demonstrations"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("placekb ") + placekb::kVersion);
-  std::string db_path;
-  app.add_option("--db", db_path, "SQLite store (default: $PLACEKB_DB, else ./placekb.db)")
-      ->envname("PLACEKB_DB");
+  // --db beats $PLACEKB_DB wherever it is given, before or after the subcommand (SPEC
+  // §11). So the environment is read here, after parsing, not through CLI11's envname():
+  // an envname on the subcommand's --db would overwrite the main --db given before it.
+  std::string db_main, db_sub;
+  CLI::Option* db_main_opt =
+      app.add_option("--db", db_main, "SQLite store (default: $PLACEKB_DB, else ./placekb.db)");
+  std::vector<CLI::Option*> db_sub_opts;
   auto& specs = cli::registry();
   std::sort(specs.begin(), specs.end(),
             [](const auto& a, const auto& b) { return a.name < b.name; });
@@ -33,7 +38,8 @@ int main(int argc, char** argv) {
   for (auto& spec : specs) {
     CLI::App* sub = app.add_subcommand(spec.name, spec.help);
     // --db is accepted after the subcommand too: `placekb stats --db x.db`.
-    sub->add_option("--db", db_path, "SQLite store")->envname("PLACEKB_DB");
+    db_sub_opts.push_back(
+        sub->add_option("--db", db_sub, "SQLite store (default: $PLACEKB_DB, else ./placekb.db)"));
     runners[sub] = spec.setup(*sub);
   }
   try {
@@ -43,7 +49,25 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
   cli::Context ctx;
-  ctx.db_path = db_path.empty() ? "placekb.db" : db_path;
+  bool sub_given = false;
+  for (const CLI::Option* o : db_sub_opts) sub_given = sub_given || o->count() > 0;
+  if (db_main_opt->count() > 0 && sub_given && db_main != db_sub) {
+    fmt::print(stderr, "placekb: --db given twice ({} and {}); give it once\n", db_main, db_sub);
+    return 2;
+  }
+  const char* env = std::getenv("PLACEKB_DB");
+  if (sub_given)
+    ctx.db_path = db_sub;
+  else if (db_main_opt->count() > 0)
+    ctx.db_path = db_main;
+  else if (env && *env)
+    ctx.db_path = env;
+  else
+    ctx.db_path = "placekb.db";
+  if (ctx.db_path.empty()) {
+    fmt::print(stderr, "placekb: --db needs a file name\n");
+    return 2;
+  }
   ctx.stderr_is_tty = isatty(STDERR_FILENO) != 0;
   for (auto& [sub, run] : runners) {
     if (!sub->parsed()) continue;

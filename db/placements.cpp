@@ -153,16 +153,50 @@ void insert_placement(const Store& store, const PlacementRow& r) {
   ins->run();
 }
 
-void delete_episode_placements(const Store& store, int64_t episode_id) {
+int64_t delete_episode_placements(const Store& store, int64_t episode_id) {
   auto del = store.cached("DELETE FROM placements WHERE episode_id = ?1");
   del->bind(1, episode_id);
   del->run();
+  return store.changes();
 }
 
-void delete_imported_placements(const Store& store, std::string_view source) {
+int64_t delete_imported_placements(const Store& store, std::string_view source) {
   auto del = store.cached("DELETE FROM placements WHERE episode_id IS NULL AND source = ?1");
   del->bind(1, source);
   del->run();
+  return store.changes();
+}
+
+std::vector<ImportSummary> list_imports(const Store& store) {
+  auto q = store.prepare(
+      "SELECT source, count(*) FROM placements WHERE episode_id IS NULL "
+      "GROUP BY source ORDER BY source");
+  std::vector<ImportSummary> out;
+  while (q.step()) out.push_back({q.text(0), q.int64(1)});
+  return out;
+}
+
+std::vector<PlacementRow> imported_rows(const Store& store, std::string_view name) {
+  auto q = store.prepare(fmt::format(R"sql(
+    SELECT {}
+    FROM placements p LEFT JOIN episodes ep ON ep.id = p.episode_id
+    WHERE p.episode_id IS NULL AND p.source = ?1 ORDER BY p.source_row, p.pk)sql",
+                                     kRowColumns));
+  q.bind(1, name);
+  std::vector<PlacementRow> out;
+  while (q.step()) out.push_back(read_row(q));
+  return out;
+}
+
+PlacementCounts count_placements(const Store& store) {
+  auto q = store.prepare(R"sql(
+    SELECT count(*), coalesce(sum(complete), 0),
+      coalesce(sum(complete = 0 AND (from_location IS NULL OR to_location IS NULL)), 0),
+      coalesce(sum(complete = 0 AND (from_x IS NULL OR from_y IS NULL OR from_yaw IS NULL OR
+                                     to_x IS NULL OR to_y IS NULL OR to_yaw IS NULL)), 0)
+    FROM placements)sql");
+  q.step();
+  return {q.int64(0), q.int64(1), q.int64(2), q.int64(3)};
 }
 
 std::vector<int64_t> episodes_without_placements(const Store& store) {

@@ -8,7 +8,8 @@
 // known (sx, sy, syaw), locations, times; a missing value is NULL. `complete` is 1 when
 // both locations and both map-frame poses are known. Extracted rows belong to their
 // episode (deleted with it); CSV rows have no episode and are keyed by their source (the
-// file's base name) and source_row (its line).
+// import's name: the file's base name, with a suffix when another import holds it; see
+// reasoner/csv.h) and source_row (its line).
 #pragma once
 
 #include <cstdint>
@@ -88,9 +89,27 @@ void for_each_complete_placement(const Store& store,
 // Writing. REQUIRES: the caller holds a transaction when several writes must land
 // together.
 void insert_placement(const Store& store, const PlacementRow& row);
-void delete_episode_placements(const Store& store, int64_t episode_id);
-// The CSV rows of one source (an earlier import of a file with that base name).
-void delete_imported_placements(const Store& store, std::string_view source);
+// Both return the rows deleted.
+int64_t delete_episode_placements(const Store& store, int64_t episode_id);
+// The CSV rows of one import (source = its name).
+int64_t delete_imported_placements(const Store& store, std::string_view source);
+
+// CSV imports: the rows without an episode, grouped by source (the import's name).
+struct ImportSummary {
+  std::string name;
+  int64_t rows = 0;
+};
+std::vector<ImportSummary> list_imports(const Store& store);  // by name
+// The rows of one import, by source_row (empty when there is no such import).
+std::vector<PlacementRow> imported_rows(const Store& store, std::string_view name);
+
+// What learning can use and why the rest is left out (the `learn` summary).
+struct PlacementCounts {
+  int64_t total = 0, complete = 0;
+  int64_t no_surface = 0;  // incomplete: the storage or destination surface is unknown
+  int64_t no_pose = 0;     // incomplete: part of the storage or destination pose is unknown
+};
+PlacementCounts count_placements(const Store& store);
 
 // Episodes without any placement row, by id: those that extraction has not seen (or
 // that have no grasps).

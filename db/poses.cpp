@@ -194,4 +194,13 @@ void for_each_pose_row(const Store& store, const std::optional<std::string>& epi
   }
 }
 
+int64_t count_episode_samples(const Store& store, int64_t episode_id) {
+  auto q = store.prepare(
+      "SELECT coalesce(sum(c.n), 0) FROM pose_chunks c JOIN entities en ON en.pk = c.entity_pk "
+      "WHERE en.episode_id = ?1");
+  q.bind(1, episode_id);
+  q.step();
+  return q.int64(0);
+}
+
 }  // namespace placekb::db

@@ -109,6 +109,9 @@ void for_each_pose_row(const Store& store, const std::optional<std::string>& epi
                        const std::optional<std::string>& entity,
                        const std::function<void(const PoseRow&)>& f);
 
+// The pose samples of one episode's entities (what `placekb remove --episode` reports).
+int64_t count_episode_samples(const Store& store, int64_t episode_id);
+
 // Decodes one chunk's blob (copy: SQLite's blob pointer has no alignment guarantee).
 std::vector<PoseSample> decode_chunk(std::span<const std::byte> blob);
 

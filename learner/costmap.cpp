@@ -167,12 +167,16 @@ Key CostmapEngine::resolve_key(const KeyFilter& filter) {
   return learner::resolve_key(*cache_->keys, filter);
 }
 
-std::string CostmapEngine::resolve_queried(const std::string& name, const Key& key, Role role) {
+TypeResolution CostmapEngine::resolve_queried(const std::string& name, const Key& key,
+                                              Role role) {
   const auto& types = resolve(name);
   if (types.empty()) throw Error(Error::Kind::NotFound, fmt::format("unknown type {}", name));
+  TypeResolution out;
+  out.requested = name;
   const Model* best = nullptr;
   for (const auto& t : types) {  // name order, so a strict > keeps the first on ties
     const Model* m = model(key, t, role);
+    if (m) out.candidates.push_back(t);
     if (m && (!best || m->n > best->n)) best = m;
   }
   if (!best) {
@@ -183,12 +187,18 @@ std::string CostmapEngine::resolve_queried(const std::string& name, const Key& k
                                 : fmt::format("{} ({})", name, fmt::join(types, "|")),
                             key.kitchen, key.human, key.context, key.table));
   }
-  return best->type;
+  out.type = best->type;
+  return out;
+}
+
+TypeResolution CostmapEngine::resolve_type(const std::string& name, const Key& key, Role role) {
+  revalidate();
+  return resolve_queried(name, key, role);
 }
 
 std::string CostmapEngine::symbolic_location(const std::string& type, const Key& key, Role role) {
   revalidate();
-  const std::string t = resolve_queried(type, key, role);
+  const std::string t = resolve_queried(type, key, role).type;
   const Model* m = model(key, t, role);
   if (!m->symbolic_location)
     throw Error(Error::Kind::NotFound,
@@ -201,7 +211,8 @@ Costmap CostmapEngine::query(const CostmapQuery& q) {
   Costmap out;
   out.key = q.key;
   out.role = q.role;
-  out.type = resolve_queried(q.type, q.key, q.role);
+  out.resolution = resolve_queried(q.type, q.key, q.role);
+  out.type = out.resolution.type;
   const Model& om = *model(q.key, out.type, q.role);
   out.surface = om.symbolic_location;
   if (out.surface) {

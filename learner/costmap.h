@@ -91,8 +91,16 @@ struct CostmapQuery {
 enum class CostmapRule { Cut, Relation, Empty };
 const char* rule_name(CostmapRule r);  // "cut", "relation", "empty"
 
+// Which VR type a queried name stands for under a key and role (the rule above).
+struct TypeResolution {
+  std::string requested;                // the name asked for: a VR type or an alias
+  std::string type;                     // the VR type used
+  std::vector<std::string> candidates;  // the VR types of the name with a model here, by name
+};
+
 struct Costmap {
   std::string type;  // the resolved VR type
+  TypeResolution resolution;  // how the queried name became `type`
   Key key;
   Role role = Role::Destination;
   std::optional<std::string> surface;  // the model's symbolic location
@@ -136,6 +144,10 @@ class CostmapEngine {
   // role. Error(NotFound) as for query, and when the model has no symbolic location.
   std::string symbolic_location(const std::string& type, const Key& key, Role role);
 
+  // The VR type that query() and symbolic_location() use for a queried name; Error(NotFound)
+  // as for query.
+  TypeResolution resolve_type(const std::string& name, const Key& key, Role role);
+
   Key resolve_key(const KeyFilter& filter);
   const db::Store& store() const { return store_; }
 
@@ -146,7 +158,7 @@ class CostmapEngine {
   const std::vector<Relation>& relations(const Key& key, const std::string& a,
                                          const std::string& b);
   const std::vector<std::string>& resolve(const std::string& name);
-  std::string resolve_queried(const std::string& name, const Key& key, Role role);
+  TypeResolution resolve_queried(const std::string& name, const Key& key, Role role);
 
   const db::Store& store_;
   db::ChangeStamp seen_;

@@ -10,7 +10,9 @@
 #include <thread>
 #include <tuple>
 
+#include "base/geometry.h"
 #include "db/placements.h"
+#include "db/surfaces.h"
 #include "learner/gmm.h"
 #include "learner/parallel.h"
 #include "learner/silhouette.h"
@@ -80,6 +82,7 @@ struct Input {
   Key key;
   std::string type;
   Role role;
+  std::string frame;      // "map", or "surface" (destination models only)
   std::vector<Row> rows;  // sorted
   std::optional<std::string> surface, symbolic;
 };
@@ -88,7 +91,7 @@ std::string fingerprint(const Input& in, const LearnOptions& o) {
   const int fixed = in.role == Role::Storage ? o.storage_components : 0;
   std::string s = fmt::format("placekb-learn/1|{}|{}|{}|{}|{}|{}|{}|{}|", role_name(in.role),
                               fixed > 0 ? "fixed" : criterion_name(o.criterion),
-                              fixed > 0 ? fixed : o.max_components, o.seed, o.frame,
+                              fixed > 0 ? fixed : o.max_components, o.seed, in.frame,
                               in.surface.value_or("-"), in.symbolic.value_or("-"), in.rows.size());
   for (const Row& r : in.rows) s += fmt::format("{:.17g},{:.17g},{:.17g};", r.x, r.y, r.yaw);
   return fnv1a_hex(s);
@@ -108,8 +111,9 @@ std::optional<std::string> owned(const std::optional<std::string_view>& s) {
   return s ? std::optional<std::string>(*s) : std::nullopt;
 }
 
-// Collects the model inputs of every qualifying (key, type, role).
-std::vector<Input> collect(const db::Store& store, const LearnOptions& o) {
+// Collects the model inputs of every qualifying (key, type, role); the ones with too few
+// rows and the rows without a surface frame go into the report.
+std::vector<Input> collect(const db::Store& store, const LearnOptions& o, LearnReport& report) {
   // Byte-wise key order (db::for_each_complete_placement), like std::string's, so models
   // come out in the same order as a std::map over (key, type) would give.
   std::vector<std::pair<TypeKey, std::vector<Sample>>> groups;
@@ -138,6 +142,17 @@ std::vector<Input> collect(const db::Store& store, const LearnOptions& o) {
     if (smp.loc[0]) ++storage_counts[{tk.first.kitchen, tk.second}][*smp.loc[0]];
     groups.back().second.push_back(std::move(smp));
   });
+  // Surface poses from the `surfaces` table, for rows stored before their surface was
+  // known (a CSV imported before `surface set`).
+  std::map<std::pair<std::string, std::string>, std::optional<Pose2D>> surface_poses;
+  auto surface_pose = [&](const std::string& kitchen, const std::string& name) {
+    auto k = std::make_pair(kitchen, name);
+    auto it = surface_poses.find(k);
+    if (it == surface_poses.end())
+      it = surface_poses.emplace(k, db::surface_pose(store, kitchen, name)).first;
+    return it->second;
+  };
+  std::map<std::pair<std::string, std::string>, int> unknown;  // (kitchen, surface) -> rows
   std::vector<Input> out;
   for (const auto& [tk, rows] : groups) {
     for (Role role : {Role::Storage, Role::Destination}) {
@@ -146,21 +161,65 @@ std::vector<Input> collect(const db::Store& store, const LearnOptions& o) {
       for (const Sample& p : rows) {
         if (p.loc[r]) ++here[*p.loc[r]];
       }
-      Input in{tk.first, tk.second, role, {}, std::nullopt, std::nullopt};
+      // Storage surfaces are drawers and shelves: storage models stay in the map frame.
+      const bool surface_frame = o.frame == "surface" && role == Role::Destination;
+      Input in{tk.first, tk.second, role, surface_frame ? "surface" : "map",
+               {},       std::nullopt, std::nullopt};
       in.symbolic = r == 0 ? mode(storage_counts[{tk.first.kitchen, tk.second}]) : mode(here);
-      if (o.frame == "surface") in.surface = mode(here);
+      if (surface_frame) in.surface = mode(here);
       for (const Sample& p : rows) {
-        const auto& pose = o.frame == "map" ? p.map[r] : p.surface[r];
-        if (!pose) continue;
-        if (o.frame == "surface" && p.loc[r] != in.surface) continue;
-        in.rows.push_back(*pose);
+        if (!surface_frame) {
+          if (p.map[r]) in.rows.push_back(*p.map[r]);
+          continue;
+        }
+        if (p.loc[r] != in.surface) continue;
+        if (p.surface[r]) {
+          in.rows.push_back(*p.surface[r]);
+        } else if (p.map[r]) {
+          if (auto sp = surface_pose(tk.first.kitchen, *in.surface)) {
+            const Pose2D rel = to_surface_frame({p.map[r]->x, p.map[r]->y, p.map[r]->yaw}, *sp);
+            in.rows.push_back({rel.x, rel.y, rel.yaw});
+          } else {
+            ++unknown[{tk.first.kitchen, *in.surface}];
+          }
+        }
       }
-      if (static_cast<int>(in.rows.size()) < o.min_samples) continue;
+      if (static_cast<int>(in.rows.size()) < o.min_samples) {
+        if (!in.rows.empty())
+          report.skipped.push_back(
+              {in.key, in.type, in.role, static_cast<int>(in.rows.size())});
+        continue;
+      }
       std::sort(in.rows.begin(), in.rows.end());
       out.push_back(std::move(in));
     }
   }
+  for (const auto& [ks, n] : unknown) report.unknown_surfaces.push_back({ks.first, ks.second, n});
   return out;
+}
+
+std::string key_text(const Key& k) {
+  return fmt::format("{}/{}/{}/{}", k.kitchen, k.human, k.context, k.table);
+}
+
+// "learn would remove 2 models ...": the refusal without opts.replace, one line.
+std::string refusal(const std::vector<ModelRef>& models, const LearnOptions& o) {
+  std::string list;
+  const Key* last = nullptr;
+  for (const auto& m : models) {
+    if (!last || !(*last == m.key)) {
+      list += fmt::format("{}{}: ", last ? "; " : "", key_text(m.key));
+      last = &m.key;
+    } else {
+      list += ", ";
+    }
+    list += fmt::format("{} {} ({} usable)", m.type, role_name(m.role), m.n);
+  }
+  return fmt::format(
+      "learn would remove {} model{} that now {} fewer than {} usable placements (min-samples): "
+      "{}. Nothing was changed; pass --replace (Prolog: replace(true)) to remove {}",
+      models.size(), models.size() == 1 ? "" : "s", models.size() == 1 ? "has" : "have",
+      o.min_samples, list, models.size() == 1 ? "it" : "them");
 }
 
 ModelSummary summarise(const Model& m, bool refit) {
@@ -260,13 +319,14 @@ std::vector<Relation> compute_relations(const Key& key, const std::vector<Model>
 
 LearnReport learn(const db::Store& store, const LearnOptions& o) {
   check_options(o);
-  const std::vector<Input> inputs = collect(store, o);
+  LearnReport report;
+  report.placements = db::count_placements(store);
+  const std::vector<Input> inputs = collect(store, o, report);
 
   std::map<std::tuple<Key, std::string, Role>, Model> stored;
   for (Model& m : load_models(store))
     stored.emplace(std::tuple{m.key, m.type, m.role}, std::move(m));
 
-  LearnReport report;
   // Fit first, write afterwards: the write lock is held only for the writes.
   std::vector<std::pair<Model, bool>> results;  // model, refit
   std::vector<size_t> jobs;                     // indices into inputs/results to fit
@@ -286,6 +346,16 @@ LearnReport learn(const db::Store& store, const LearnOptions& o) {
     if (refit) jobs.push_back(i);
     small = small && in.rows.size() < kSmallModel;
   }
+  // Models that no longer qualify are removed only when asked for, before any fitting.
+  for (const auto& [id, m] : stored) {
+    if (kept.count(id)) continue;
+    int n = 0;
+    for (const auto& sk : report.skipped)
+      if (sk.key == m.key && sk.type == m.type && sk.role == m.role) n = sk.n;
+    report.removed_models.push_back({m.key, m.type, m.role, n});
+  }
+  if (!report.removed_models.empty() && !o.replace)
+    throw Error(Error::Kind::Conflict, refusal(report.removed_models, o));
   // Models are independent and each is seeded by o.seed alone, so fitting them on both
   // cores gives the same models as one after the other.
   std::vector<std::exception_ptr> errors(jobs.size());
@@ -305,7 +375,7 @@ LearnReport learn(const db::Store& store, const LearnOptions& o) {
         m.key = in.key;
         m.type = in.type;
         m.role = in.role;
-        m.frame = o.frame;
+        m.frame = in.frame;
         m.surface = in.surface;
         m.fingerprint = fingerprints[jobs[j]];
         m.symbolic_location = in.symbolic;

@@ -4,9 +4,12 @@
 // learner/model.h).
 //
 // Per (key, type) with at least min_samples complete placements:
-//  - storage: the from-poses; destination: the to-poses (map frame, or with frame
+//  - storage: the from-poses, always in the map frame (storage surfaces are drawers and
+//    shelves, not the table); destination: the to-poses (map frame, or with frame
 //    "surface" the poses in the planar frame of the model's most frequent surface, only
-//    rows on that surface);
+//    rows on that surface: the pose stored at extraction or import, else computed from
+//    the surface's pose in the `surfaces` table, so `surface set` after `import-csv`
+//    works; rows whose surface pose is unknown are left out and counted);
 //  - positions: a full-covariance Gaussian mixture by EM; destination k chosen by the
 //    criterion, storage k = storage_components (1) unless that is 0 (then the criterion);
 //  - orientation: per component a von Mises of the yaws assigned (max posterior) to it;
@@ -17,8 +20,11 @@
 // Relations: for each key and ordered pair of distinct destination types (A, B), each
 // component i of A relates to the component j of B with the nearest mean.
 // The fingerprint hashes the model's sorted input rows, its symbolic location and the
-// options; an unchanged fingerprint reuses the stored model. Models whose type no longer
-// qualifies are deleted. Models are fitted first and then written in one transaction.
+// options; an unchanged fingerprint reuses the stored model. Models whose (key, type,
+// role) no longer qualifies would be deleted: only with `replace` (SPEC §11: nothing is
+// deleted unasked); without it learn throws Error(Conflict) naming them and changes
+// nothing. Refitting a model from changed input is not a replacement. Models are fitted
+// first and then written in one transaction.
 #pragma once
 
 #include <cstdint>
@@ -26,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "db/placements.h"
 #include "db/store.h"
 #include "learner/model.h"
 #include "learner/select.h"
@@ -40,6 +47,15 @@ struct LearnOptions {
   std::string frame = "map";   // "map" or "surface"
   int storage_components = 1;  // 0: choose by the criterion as for destinations
   bool force = false;          // refit even when the fingerprint is unchanged
+  bool replace = false;        // remove the models that no longer qualify (else refuse)
+};
+
+// A model by its identity, with the usable placements it has now (below min_samples).
+struct ModelRef {
+  Key key;
+  std::string type;
+  Role role = Role::Destination;
+  int n = 0;
 };
 
 struct ModelSummary {
@@ -57,12 +73,23 @@ struct LearnReport {
   std::vector<ModelSummary> models;  // by key, type, role
   int refit = 0, reused = 0, removed = 0;
   size_t relations = 0;
+  // Why the rest was not learned (the `learn` summary):
+  db::PlacementCounts placements;      // all rows; incomplete ones are never learned from
+  std::vector<ModelRef> skipped;       // 1..min_samples-1 usable placements, no model
+  std::vector<ModelRef> removed_models;  // with replace: the models removed
+  // frame "surface": destination rows left out because their surface's pose is unknown.
+  struct UnknownSurface {
+    std::string kitchen, surface;
+    int rows = 0;
+  };
+  std::vector<UnknownSurface> unknown_surfaces;
 };
 
 // Learns from the placements rows as they are: a caller whose episodes may lack their
 // rows (ingested without extraction) calls reasoner::refresh_placements first, as `placekb
-// learn` does. Throws Error(InvalidArgument) for bad options, Error(Permission/Database) when the
-// store cannot be written.
+// learn` does. Throws Error(InvalidArgument) for bad options, Error(Conflict) when models
+// would be removed without opts.replace, Error(Permission/Database) when the store cannot
+// be written.
 LearnReport learn(const db::Store& store, const LearnOptions& opts = {});
 
 // A fitted (not yet persisted) model from points and yaws; exposed for tests and benches.

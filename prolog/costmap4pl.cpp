@@ -12,6 +12,7 @@
 //                or `none` with grid(false) and for an empty costmap.
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
 
 #include "learner/costmap.h"
@@ -55,6 +56,7 @@ struct Options {
   double resolution = learner::kDefaultResolution;
   learner::Weights weights = learner::Weights::Learned;
   bool grid = true;
+  term_t resolved = 0;  // resolved(T): unified with the VR type used, after the query
 };
 
 // placed(Type, X, Y)
@@ -69,14 +71,28 @@ learner::PlacedObject get_placed(term_t p) {
   return {get_type(t), xv, yv};
 }
 
-// The options of placement_costmap/3; symbolic_location/3 reads the first five only.
+// The options of placement_costmap/3; symbolic_location/3 reads the first six only.
 Options get_options(term_t list, bool query_options) {
-  enum { kKitchen, kHuman, kContext, kTable, kRole, kPlaced, kResolution, kWeights, kGrid };
-  static const OptionNames costmap_names{"kitchen", "human",      "context", "table", "role",
-                                         "placed",  "resolution", "weights", "grid"};
-  static const OptionNames location_names{"kitchen", "human", "context", "table", "role"};
+  enum {
+    kKitchen,
+    kHuman,
+    kContext,
+    kTable,
+    kRole,
+    kResolved,
+    kPlaced,
+    kResolution,
+    kWeights,
+    kGrid
+  };
+  static const OptionNames costmap_names{"kitchen", "human",  "context",    "table",
+                                         "role",    "resolved", "placed", "resolution",
+                                         "weights", "grid"};
+  static const OptionNames location_names{"kitchen", "human", "context",
+                                          "table",   "role",  "resolved"};
   const OptionValues v = read_options(list, query_options ? costmap_names : location_names);
   Options o;
+  if (v.has(kResolved)) o.resolved = v[kResolved];
   if (v.has(kKitchen)) o.key.kitchen = get_text(v[kKitchen]);
   if (v.has(kHuman)) o.key.human = get_text(v[kHuman]);
   if (v.has(kContext)) o.key.context = get_text(v[kContext]);
@@ -116,7 +132,7 @@ std::vector<Component> get_components(term_t costmap, term_t* grid_out = nullptr
   for_each_element(get_arg(1, costmap), [&](term_t c) {
     if (!PL_is_functor(c, f_comp)) throw_type_error("placekb_component", c);
     Component k;
-    k.index = static_cast<int>(get_int64(get_arg(1, c)));
+    k.index = static_cast<int>(get_int_in(get_arg(1, c), 0, std::numeric_limits<int>::max()));
     k.weight = get_number(get_arg(2, c));
     term_t mean = get_arg(3, c), cov = get_arg(4, c), yaw = get_arg(5, c);
     if (!PL_is_functor(mean, f_mean)) throw_type_error("placekb_mean", mean);
@@ -199,6 +215,7 @@ foreign_t pl_placement_costmap(term_t a0, int, control_t ctx) {
     learner::Costmap cm = with_type_errors(a0, [&] {
       return e.query({type, e.resolve_key(o.key), o.role, o.placed, o.weights});
     });
+    if (o.resolved && !unify_atom(o.resolved, cm.type)) return false;
     term_t comps = PL_new_term_ref(), grid = PL_new_term_ref(), out = PL_new_term_ref();
     if (!check(put_components(comps, cm.components))) return false;
     if (o.grid && !cm.components.empty()) {
@@ -219,8 +236,13 @@ foreign_t pl_symbolic_location(term_t a0, int, control_t ctx) {
     const std::string type = get_type(a0);
     const Options o = get_options(a0 + 1, false);
     auto& e = engine();
-    const std::string loc = with_type_errors(
-        a0, [&] { return e.symbolic_location(type, e.resolve_key(o.key), o.role); });
+    std::string resolved;
+    const std::string loc = with_type_errors(a0, [&] {
+      const learner::Key key = e.resolve_key(o.key);
+      resolved = e.resolve_type(type, key, o.role).type;
+      return e.symbolic_location(resolved, key, o.role);
+    });
+    if (o.resolved && !unify_atom(o.resolved, resolved)) return false;
     return unify_atom(a0 + 2, loc);
   });
 }
@@ -255,8 +277,7 @@ foreign_t pl_costmap_samples(term_t a0, int, control_t ctx) {
 // costmap_seed(+Seed): reseeds this thread's sampler (deterministic samples afterwards).
 foreign_t pl_costmap_seed(term_t a0, int, control_t ctx) {
   return guarded(ctx, [&]() -> bool {
-    const int64_t s = get_int64(a0);
-    tl_sampler.seed(static_cast<uint64_t>(s));
+    tl_sampler.seed(get_seed(a0));
     return true;
   });
 }
@@ -274,7 +295,9 @@ thread_local PeakCache tl_peak;
 double grid_peak(const std::vector<Component>& cs, term_t grid) {
   const double ox = get_number(get_arg(1, grid)), oy = get_number(get_arg(2, grid)),
                res = get_number(get_arg(3, grid));
-  const int64_t cols = get_int64(get_arg(4, grid)), rows = get_int64(get_arg(5, grid));
+  constexpr int64_t kMaxInt = std::numeric_limits<int>::max();
+  const int64_t cols = get_int_in(get_arg(4, grid), 0, kMaxInt),
+                rows = get_int_in(get_arg(5, grid), 0, kMaxInt);
   std::vector<double> key{ox, oy, res, static_cast<double>(cols), static_cast<double>(rows)};
   for (const auto& c : cs) {
     key.insert(key.end(), {static_cast<double>(c.index), c.weight, c.mean.x(), c.mean.y(),

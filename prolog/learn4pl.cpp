@@ -10,6 +10,7 @@
 // otherwise, and for relations, the cursors read every model or relation (a store holds a
 // few dozen models) and filter on the bound arguments in memory.
 #include <array>
+#include <limits>
 #include <set>
 
 #include "db/aliases.h"
@@ -197,35 +198,49 @@ foreign_t pl_placement_relation(term_t a0, int, control_t ctx) {
 // ---- placekb_learn/1 --------------------------------------------------------------
 
 // placekb_learn(+Options): criterion(silhouette|bic) max_components(N) min_samples(N)
-// seed(S) frame(map|surface) storage_components(N) force(Bool) report(-learn_report(Refit,
-// Reused, Removed)); the defaults are learner::LearnOptions's.
+// seed(S) frame(map|surface) storage_components(N) force(Bool) replace(Bool)
+// report(-learn_report(Refit, Reused, Removed)); the defaults are learner::LearnOptions's.
+// Integers outside their range raise domain_error(between(Lo, Hi), N); models that would
+// be removed without replace(true) raise placekb_error naming them (learner/learn.h).
 foreign_t pl_placekb_learn(term_t a0, int, control_t ctx) {
   return guarded(ctx, [&]() -> bool {
-    enum { kCriterion, kMaxComponents, kMinSamples, kSeed, kFrame, kStorage, kForce, kReport };
-    static const OptionNames names{"criterion", "max_components",     "min_samples", "seed",
-                                   "frame",     "storage_components", "force",       "report"};
-    const OptionValues opt = read_options(a0, names);
-    auto count = [&](int i, int lo) {
-      const int64_t v = get_int64(opt[i]);
-      if (v < lo) throw_domain_error(lo > 0 ? "positive_integer" : "nonneg", opt[i]);
-      return static_cast<int>(v);
+    enum {
+      kCriterion,
+      kMaxComponents,
+      kMinSamples,
+      kSeed,
+      kFrame,
+      kStorage,
+      kForce,
+      kReport,
+      kReplace
     };
+    static const OptionNames names{"criterion",          "max_components", "min_samples",
+                                   "seed",               "frame",          "storage_components",
+                                   "force",              "report",         "replace"};
+    const OptionValues opt = read_options(a0, names);
+    // The ranges of `placekb learn` (cli/validators.h).
+    auto count = [&](int i, int lo, int hi) {
+      return static_cast<int>(get_int_in(opt[i], lo, hi));
+    };
+    constexpr int kMaxK = 1000, kMaxInt = std::numeric_limits<int>::max();
     learner::LearnOptions o;
     if (opt.has(kCriterion)) {
       const std::string c = get_text(opt[kCriterion]);
       if (c != "silhouette" && c != "bic") throw_domain_error("placekb_criterion", opt[kCriterion]);
       o.criterion = learner::parse_criterion(c);
     }
-    if (opt.has(kMaxComponents)) o.max_components = count(kMaxComponents, 1);
-    if (opt.has(kMinSamples)) o.min_samples = count(kMinSamples, 1);
-    if (opt.has(kSeed)) o.seed = static_cast<uint64_t>(get_int64(opt[kSeed]));
+    if (opt.has(kMaxComponents)) o.max_components = count(kMaxComponents, 1, kMaxK);
+    if (opt.has(kMinSamples)) o.min_samples = count(kMinSamples, 1, kMaxInt);
+    if (opt.has(kSeed)) o.seed = get_seed(opt[kSeed]);
     if (opt.has(kFrame)) {
       o.frame = get_text(opt[kFrame]);
       if (o.frame != "map" && o.frame != "surface")
         throw_domain_error("placekb_frame", opt[kFrame]);
     }
-    if (opt.has(kStorage)) o.storage_components = count(kStorage, 0);
+    if (opt.has(kStorage)) o.storage_components = count(kStorage, 0, kMaxK);
     if (opt.has(kForce)) o.force = get_bool(opt[kForce]);
+    if (opt.has(kReplace)) o.replace = get_bool(opt[kReplace]);
     // Episodes an older placekb ingested without placements get them first, as
     // `placekb learn` does (learner::learn reads placements only).
     reasoner::refresh_placements(current_store());

@@ -241,7 +241,50 @@ int64_t get_int64(term_t t) {
   int64_t v = 0;
   if (PL_is_integer(t) && PL_get_int64(t, &v)) return v;
   require_bound(t);
+  if (PL_is_integer(t)) {  // a bigint: an integer, but not one of 64 bits
+    static const functor_t f_repr = functor("representation_error", 1);
+    term_t f = new_term();
+    if (!PL_unify_term(f, PL_FUNCTOR, f_repr, PL_CHARS, "int64_t")) throw Raised{};
+    raise_and_throw(f);
+  }
   throw_type_error("integer", t);
+}
+
+namespace {
+
+// domain_error(between(Lo, Hi), Culprit); hi_unsigned when Hi is beyond int64.
+[[noreturn]] void throw_between_error(int64_t lo, std::optional<int64_t> hi, uint64_t hi_unsigned,
+                                      term_t culprit) {
+  static const functor_t f_between = functor("between", 2);
+  term_t l = new_term(), h = new_term(), domain = new_term(), f = new_term();
+  if (!PL_put_int64(l, lo) || !(hi ? PL_put_int64(h, *hi) : PL_put_uint64(h, hi_unsigned)) ||
+      !PL_cons_functor(domain, f_between, l, h) ||
+      !PL_unify_term(f, PL_FUNCTOR, formals().domain_error, PL_TERM, domain, PL_TERM, culprit))
+    throw Raised{};
+  raise_and_throw(f);
+}
+
+}  // namespace
+
+int64_t get_int_in(term_t t, int64_t lo, int64_t hi) {
+  require_bound(t);
+  if (!PL_is_integer(t)) throw_type_error("integer", t);
+  int64_t v = 0;
+  if (PL_get_int64(t, &v) && v >= lo && v <= hi) return v;
+  throw_between_error(lo, hi, 0, t);
+}
+
+uint64_t get_seed(term_t t) {
+  require_bound(t);
+  if (!PL_is_integer(t)) throw_type_error("integer", t);
+  int64_t s = 0;
+  if (PL_get_int64(t, &s)) {
+    if (s >= 0) return static_cast<uint64_t>(s);
+  } else {
+    uint64_t u = 0;
+    if (PL_get_uint64(t, &u)) return u;
+  }
+  throw_between_error(0, std::nullopt, UINT64_MAX, t);
 }
 
 bool get_bool(term_t t) {

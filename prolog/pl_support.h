@@ -98,7 +98,14 @@ std::string get_must_be_text(term_t t);
 // An integer or float (type_error(number, X) otherwise, as ISO arithmetic has it).
 double get_number(term_t t);
 std::optional<double> get_opt_number(term_t t);
-int64_t get_int64(term_t t);  // type_error(integer, X)
+// type_error(integer, X); representation_error(int64_t) for a larger integer.
+int64_t get_int64(term_t t);
+// An integer in [lo, hi]: type_error(integer, X), domain_error(between(Lo, Hi), X) for an
+// integer outside (a bigint included), as must_be(between(Lo, Hi), X) raises it.
+int64_t get_int_in(term_t t, int64_t lo, int64_t hi);
+// A seed: an integer in 0..2^64-1 (domain_error(between(0, 18446744073709551615), X)
+// outside; negative seeds are not wrapped around).
+uint64_t get_seed(term_t t);
 bool get_bool(term_t t);      // true or false (must_be(boolean)), type_error(boolean, X)
 // A type name given as 'GraspingSomething', knowrob:'GraspingSomething' (any prefix),
 // 'knowrob:GraspingSomething' or a full IRI; returns the local name. type_error(type_name,

@@ -66,6 +66,18 @@ Conventions:
     `'http://knowrob.org/kb/knowrob.owl#GraspingSomething'`. Types are *returned* as
     the local name atom, `'GraspingSomething'`. A bound argument is matched in SQL
     and is not unified again, so `event_type(Ev, knowrob:'GraspingSomething')` works.
+  - Type names and aliases. The *placement* predicates (placement/6,
+    placement_component/7, placement_relation/5, symbolic_location/3,
+    placement_costmap/3) resolve CRAM aliases through the
+    store's alias table (`bowl`, `BOWL` -> 'BowlLarge'; `placekb alias list`), as
+    CRAM's costmap client expects. The *KnowRob* predicates (ep_inst/1 ... actor_traj/6:
+    event_type/2, obj_type/2, acted_on/2, ...) keep KnowRob's naming and match the
+    logged class names only, so `obj_type(O, bowl)` finds nothing while
+    `placement(_, _, bowl, _, _, _)` finds the BowlLarge placements: that is expected.
+    Where an alias stands for several VR types (cup -> Cup, GlassRound, GlassTall), the
+    queries use the one with a model under the key that was fitted on the most
+    placements; option resolved(T) of symbolic_location/3 and placement_costmap/3 says
+    which.
   - Times are floats in seconds. A missing value (an event without end time, a
     placement without surface or pose, CSV rows without episode or object) is the
     atom `'NIL'`, the thesis CSV's convention.
@@ -89,9 +101,16 @@ Conventions:
 %!  placekb_learn(+Options) is det.
 %
 %   Fits the placement models of the current store (SPEC §4), refitting only the models
-%   whose input changed. Options: criterion(silhouette|bic), max_components(N),
-%   min_samples(N), seed(S), frame(map|surface), storage_components(N), force(Bool),
-%   report(-learn_report(Refit, Reused, Removed)).
+%   whose input changed. Options: criterion(silhouette|bic), max_components(N) (1..1000),
+%   min_samples(N) (>= 1), seed(S) (0..2^64-1), frame(map|surface) (storage models are
+%   always learned in the map frame), storage_components(N) (0..1000), force(Bool),
+%   replace(Bool), report(-learn_report(Refit, Reused, Removed)).
+%
+%   replace(Bool) (default false): models whose type no longer has min_samples usable
+%   placements are removed only with replace(true); without it the call raises
+%   error(placekb_error(Msg), _) naming the models it would remove, and changes nothing
+%   (SPEC §11). Refitting a model from changed placements is not a replacement.
+%   An integer option outside its range raises domain_error(between(Lo, Hi), N).
 
 %!  placement_component(?Key, ?Role, ?Index, ?Weight, ?Mean, ?Cov, ?Yaw) is nondet.
 %
@@ -108,7 +127,8 @@ Conventions:
 %!  placement_costmap(+Type, +Options, -Costmap) is det.
 %
 %   The SPEC §5 placement query for Type (a VR type such as 'SpoonSoup', an alias such
-%   as spoon, or knowrob:'SpoonSoup'). Costmap is costmap(Components, Grid) with
+%   as spoon, or knowrob:'SpoonSoup'; aliases resolve as the module documentation says).
+%   Costmap is costmap(Components, Grid) with
 %   Components = [component(I, W, mean(X,Y), cov(XX,XY,YY), yaw(Mu,Kappa)), ...] (I is
 %   the model's component index, W renormalised over the list) and
 %   Grid = grid(OriginX, OriginY, Resolution, Cols, Rows, RowLists): RowLists is a list
@@ -122,6 +142,8 @@ Conventions:
 %       Placed types without a model are ignored.
 %     - resolution(R) (default 0.01 m), grid(Bool) (default true)
 %     - weights(learned|uniform) (default learned)
+%     - resolved(-T): T is unified with the VR type the query used (spoon -> 'SpoonSoup'
+%       on the thesis data); the Costmap term does not carry it.
 %   Errors: existence_error(placekb_type, Type) for an unknown type or one without a
 %   model; type_error(placed, P) / type_error(number, X) / type_error(list, L) for a
 %   malformed placed list; domain_error(placekb_role, R), domain_error(positive_number,
@@ -130,7 +152,9 @@ Conventions:
 %!  symbolic_location(+Type, +Options, -Location) is det.
 %
 %   The surface Type is put on (destination) or kept in (role(storage)), from the
-%   learned model. Options kitchen/human/context/table/role as for placement_costmap/3.
+%   learned model. Type may be an alias (cup). Options kitchen/human/context/table/role
+%   and resolved(-T) (the VR type used, e.g. 'GlassRound' for cup) as for
+%   placement_costmap/3.
 
 %!  costmap_sample(+Costmap, -Pose) is semidet.
 %
@@ -144,7 +168,9 @@ Conventions:
 
 %!  costmap_seed(+Seed) is det.
 %
-%   Reseeds this thread's sampler: the same seed gives the same poses afterwards.
+%   Reseeds this thread's sampler: the same seed gives the same poses afterwards. Seed
+%   is an integer in 0..2^64-1 (domain_error(between(0, 18446744073709551615), Seed)
+%   otherwise).
 
 %!  costmap_value(+Costmap, +X, +Y, -Value) is det.
 %
@@ -262,7 +288,9 @@ placekb_ingest(PathOrList, Options) :-
 
 %!  obj_type(?Instance, ?Type) is nondet.
 %
-%   Instance (an entity or an event) is of Type: entities first, then events.
+%   Instance (an entity or an event) is of Type: entities first, then events. Type is a
+%   logged class (KnowRob's naming): aliases do not apply, so obj_type(O, bowl) fails
+%   where placement/6 and the costmap predicates take bowl for 'BowlLarge'.
 
 %!  acted_on(?Event, ?ObjectType) is nondet.
 %
@@ -296,7 +324,8 @@ placekb_ingest(PathOrList, Options) :-
 %
 %   One extracted (or CSV-imported) placement: Storage = storage(Surface, X, Y, Yaw),
 %   Destination = destination(Surface, X, Y, Yaw) in the map frame, Arm is 'LEFT' or
-%   'RIGHT'. Missing values are 'NIL'. Type may be a VR type or an alias (bowl).
+%   'RIGHT'. Missing values are 'NIL'. Type may be a VR type or an alias (bowl); unlike
+%   obj_type/2, which keeps KnowRob's naming (the logged classes only).
 
 %!  '$placekb_cli_main' is det.
 %

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -9,6 +10,8 @@
 #include <fstream>
 #include <ostream>
 #include <sstream>
+#include <tuple>
+#include <vector>
 
 #include "base/csv.h"
 #include "base/geometry.h"
@@ -45,7 +48,10 @@ std::string format_number(double v) {
   return s;
 }
 
-size_t import_csv(const db::Store& store, const std::string& path) {
+namespace {
+
+// The rows of the file, parsed and checked (no surface frames yet); source unset.
+std::vector<db::PlacementRow> parse_rows(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(Error::Kind::NotFound, fmt::format("{}: cannot open", path));
   std::stringstream buf;
@@ -65,11 +71,7 @@ size_t import_csv(const db::Store& store, const std::string& path) {
                                                          records.front().line, kCsvHeader));
   }
 
-  std::string source = std::filesystem::path(path).filename().string();
-  db::Transaction scope(store);
-  db::delete_imported_placements(store, source);
-
-  size_t n = 0;
+  std::vector<db::PlacementRow> rows;
   for (size_t r = 1; r < records.size(); ++r) {
     const auto& rec = records[r];
     const auto& f = rec.fields;
@@ -103,7 +105,6 @@ size_t import_csv(const db::Store& store, const std::string& path) {
     }
 
     db::PlacementRow row;
-    row.source = source;
     row.source_row = static_cast<int64_t>(rec.line);
     row.kitchen = f[0];
     row.human = f[1];
@@ -113,6 +114,52 @@ size_t import_csv(const db::Store& store, const std::string& path) {
     row.arm = text_or_null(12);
     row.from = {text_or_null(4), nums[0], nums[1], nums[2], {}, {}, {}, {}};
     row.to = {text_or_null(8), nums[3], nums[4], nums[5], {}, {}, {}, {}};
+    row.complete = row.from.location && row.to.location;
+    for (const auto& v : nums) row.complete = row.complete && v.has_value();
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+// Equal as CSV rows: the line and the fourteen fields (not the derived surface frames).
+bool same_csv_row(const db::PlacementRow& a, const db::PlacementRow& b) {
+  auto end = [](const db::PlacementRow::End& e) { return std::tie(e.location, e.x, e.y, e.yaw); };
+  return a.source_row == b.source_row && a.kitchen == b.kitchen && a.human == b.human &&
+         a.context == b.context && a.type == b.type && a.table == b.table && a.arm == b.arm &&
+         end(a.from) == end(b.from) && end(a.to) == end(b.to);
+}
+
+bool same_rows(const std::vector<db::PlacementRow>& a, const std::vector<db::PlacementRow>& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), same_csv_row);
+}
+
+// "a.csv (357 placements), b.csv (10 placements)", or "none".
+std::string import_list(const std::vector<db::ImportSummary>& imports) {
+  std::string out;
+  for (const auto& i : imports)
+    out += fmt::format("{}{} ({} placements)", out.empty() ? "" : ", ", i.name, i.rows);
+  return out.empty() ? "none" : out;
+}
+
+// The base name, or the first free "stem-K.ext" (K = 2, 3, ...) when it is taken.
+std::string free_name(const std::string& base, const std::vector<db::ImportSummary>& imports) {
+  auto taken = [&](const std::string& n) {
+    return n == "episode" ||
+           std::any_of(imports.begin(), imports.end(), [&](const auto& i) { return i.name == n; });
+  };
+  if (!taken(base)) return base;
+  const std::filesystem::path p(base);
+  const std::string stem = p.stem().string(), ext = p.extension().string();
+  for (int k = 2;; ++k) {
+    std::string n = fmt::format("{}-{}{}", stem.empty() ? base : stem, k, stem.empty() ? "" : ext);
+    if (!taken(n)) return n;
+  }
+}
+
+void insert_rows(const db::Store& store, std::vector<db::PlacementRow>& rows,
+                 const std::string& name) {
+  for (db::PlacementRow& row : rows) {
+    row.source = name;
     for (db::PlacementRow::End* e : {&row.from, &row.to}) {
       // The pose in the frame of the location's surface, where the kitchen's surface is
       // known (db/surfaces.h: by the location's name).
@@ -124,13 +171,56 @@ size_t import_csv(const db::Store& store, const std::string& path) {
         e->syaw = rel.yaw;
       }
     }
-    row.complete = row.from.location && row.to.location;
-    for (const auto& v : nums) row.complete = row.complete && v.has_value();
     db::insert_placement(store, row);
-    ++n;
   }
+}
+
+}  // namespace
+
+CsvImport import_csv_file(const db::Store& store, const std::string& path,
+                          const CsvImportOptions& options) {
+  std::vector<db::PlacementRow> rows = parse_rows(path);
+  CsvImport out;
+  db::Transaction scope(store);
+  const auto imports = db::list_imports(store);
+  if (options.replace) {
+    const auto it = std::find_if(imports.begin(), imports.end(),
+                                 [&](const auto& i) { return i.name == *options.replace; });
+    if (it == imports.end())
+      throw Error(Error::Kind::NotFound,
+                  fmt::format("no import named '{}' to replace (imports: {})", *options.replace,
+                              import_list(imports)));
+    out.name = it->name;
+    if (same_rows(rows, db::imported_rows(store, it->name))) {
+      out.status = CsvImport::Status::Unchanged;
+      out.rows = rows.size();
+      return out;
+    }
+    out.status = CsvImport::Status::Replaced;
+    out.replaced_rows = static_cast<size_t>(db::delete_imported_placements(store, it->name));
+  } else {
+    for (const auto& i : imports) {
+      if (static_cast<size_t>(i.rows) != rows.size()) continue;
+      if (same_rows(rows, db::imported_rows(store, i.name))) {
+        out.status = CsvImport::Status::Unchanged;
+        out.name = i.name;
+        out.rows = rows.size();
+        return out;
+      }
+    }
+    if (rows.empty()) return out;  // nothing to import, no import made
+    const std::string base = std::filesystem::path(path).filename().string();
+    out.name = free_name(base, imports);
+    if (out.name != base) out.name_taken_by = base;
+  }
+  insert_rows(store, rows, out.name);
   scope.commit();
-  return n;
+  out.rows = rows.size();
+  return out;
+}
+
+size_t import_csv(const db::Store& store, const std::string& path) {
+  return import_csv_file(store, path).rows;
 }
 
 void export_csv(const db::Store& store, std::ostream& out, const db::PlacementFilter& filter) {

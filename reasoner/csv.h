@@ -7,6 +7,7 @@
 #pragma once
 
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -19,14 +20,37 @@ inline constexpr std::string_view kCsvHeader =
     "kitchen_name,human_name,context,object-type,from-location,from-x,from-y,from-orient,"
     "to-location,to-x,to-y,to-orient,arm,table_name";
 
-// Imports every row of the file into placements (episode_id NULL, source = the file's
-// base name, source_row = its line number), replacing the rows an earlier import of a
-// file with that base name left. All or nothing: a bad row throws Error(InvalidInput)
-// "FILE:LINE: column NAME: expected a number" (or similar) and nothing is imported.
-// complete = both locations and all six numbers present. Where the `surfaces` table
-// holds the location under kitchen_name at import time (looked up by name as
-// db/surfaces.h says), the pose is also stored in that surface's frame (as extraction
-// does). Returns the rows imported.
+// Imports every row of the file into placements as one *import* (SPEC §11): episode_id
+// NULL, source = the import's name, source_row = the row's line number. Nothing already
+// stored is replaced unless asked for:
+// - The import's name is the file's base name, or, when another import holds that name,
+//   the base name with a suffix before its extension (thesis_placements-2.csv, -3, ...).
+//   ("episode", the source of extracted rows, is never an import's name.)
+// - A file whose rows equal those of an existing import (same lines, same values; the
+//   file name does not matter) imports nothing: Status::Unchanged, name = that import.
+// - options.replace = NAME replaces the rows of import NAME by the file's
+//   (Status::Replaced; Unchanged when they are equal already); Error(NotFound) listing
+//   the imports when there is no import NAME.
+// All or nothing: a bad row throws Error(InvalidInput) "FILE:LINE: column NAME: expected a
+// number" (or similar) and nothing is imported or replaced. complete = both locations and
+// all six numbers present. Where the `surfaces` table holds the location under
+// kitchen_name at import time (looked up by name as db/surfaces.h says), the pose is also
+// stored in that surface's frame (as extraction does; `learn --frame surface` computes it
+// for rows imported before their surface was known).
+struct CsvImportOptions {
+  std::optional<std::string> replace;  // the name of the import to replace
+};
+struct CsvImport {
+  enum class Status { Added, Unchanged, Replaced };
+  Status status = Status::Added;
+  std::string name;           // the import's name ("" when the file holds no rows)
+  size_t rows = 0;            // the rows the import holds now
+  size_t replaced_rows = 0;   // Replaced: the rows it held before
+  std::string name_taken_by;  // Added under a suffixed name: the base name (taken)
+};
+CsvImport import_csv_file(const db::Store& store, const std::string& path,
+                          const CsvImportOptions& options = {});
+// import_csv_file(store, path).rows: the rows the file's import holds.
 size_t import_csv(const db::Store& store, const std::string& path);
 
 // Writes the header and the rows list_placements(filter) returns: numbers rounded to 5

@@ -115,8 +115,11 @@ TEST_CASE("thesis CSV: import then export gives the same 357 rows") {
   // The number format also matches the thesis writer's, so the files are identical.
   CHECK(out.str() == slurp(file->string()));
 
-  SECTION("re-importing the same file replaces its rows") {
-    REQUIRE(import_csv(s, file->string()) == 357);
+  SECTION("re-importing the same file is a no-op") {
+    const auto r = import_csv_file(s, file->string());
+    CHECK(r.status == CsvImport::Status::Unchanged);
+    CHECK(r.name == "thesis_placements.csv");
+    CHECK(r.rows == 357);
     CHECK(count(s, "SELECT count(*) FROM placements") == 357);
   }
   SECTION("a type filter with an alias") {
@@ -275,4 +278,47 @@ TEST_CASE("CSV import: surface-frame coordinates where the kitchen's surface is 
   CHECK(p.to_surface->x == Approx(-0.2));
   CHECK(p.to_surface->y == Approx(-0.5));
   CHECK(p.to_surface->yaw == Approx(1.0 - std::numbers::pi / 2));
+}
+
+TEST_CASE("CSV imports: a unique name each, identical content a no-op, --replace by name") {
+  test::TempDir dir("csv");
+  std::filesystem::create_directories(dir.path() / "sub");
+  const std::string a = dir.file("p.csv"), b = (dir.path() / "sub/p.csv").string(),
+                    c = dir.file("copy.csv");
+  write(a, kHeader + "\nK,H,C,Cup,A,1,2,3,B,4,5,6,RIGHT,t\nK,H,C,Cup,A,1,2,3,B,4,5,7,RIGHT,t\n");
+  write(b, kHeader + "\nK,H,C,Bowl,A,1,2,3,B,4,5,6,LEFT,t\n");
+  write(c, kHeader + "\nK,H,C,Cup,A,1,2,3,B,4,5,6,RIGHT,t\nK,H,C,Cup,A,1,2,3,B,4,5,7,RIGHT,t\n");
+  auto s = db::Store::open(":memory:");
+  auto r = import_csv_file(s, a);
+  CHECK(r.status == CsvImport::Status::Added);
+  CHECK(r.name == "p.csv");
+  CHECK(r.rows == 2);
+  // Another p.csv with other rows: added beside it, under a new name.
+  r = import_csv_file(s, b);
+  CHECK(r.status == CsvImport::Status::Added);
+  CHECK(r.name == "p-2.csv");
+  CHECK(r.name_taken_by == "p.csv");
+  CHECK(count(s, "SELECT count(*) FROM placements") == 3);
+  // The same rows again, under either file name: nothing changes.
+  r = import_csv_file(s, c);
+  CHECK(r.status == CsvImport::Status::Unchanged);
+  CHECK(r.name == "p.csv");
+  CHECK(import_csv_file(s, b).status == CsvImport::Status::Unchanged);
+  CHECK(count(s, "SELECT count(*) FROM placements") == 3);
+  // --replace NAME: that import's rows, and only those.
+  r = import_csv_file(s, b, {.replace = "p.csv"});
+  CHECK(r.status == CsvImport::Status::Replaced);
+  CHECK(r.name == "p.csv");
+  CHECK(r.replaced_rows == 2);
+  CHECK(r.rows == 1);
+  const auto imports = db::list_imports(s);
+  REQUIRE(imports.size() == 2);
+  CHECK(imports[0].name == "p-2.csv");
+  CHECK(imports[1].name == "p.csv");
+  CHECK(imports[1].rows == 1);
+  std::string msg;
+  CHECK(kind_of([&] { import_csv_file(s, a, {.replace = "nope.csv"}); }, msg) ==
+        Error::Kind::NotFound);
+  CHECK_THAT(msg, Catch::Contains("no import named 'nope.csv'") && Catch::Contains("p-2.csv"));
+  CHECK(count(s, "SELECT count(*) FROM placements") == 2);
 }

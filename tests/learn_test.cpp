@@ -153,12 +153,29 @@ TEST_CASE("a second learn reuses everything; a change refits only what it touche
   CHECK(fourth.refit == 2);
   CHECK(fourth.reused == 20);
 
-  // A type that drops below min-samples loses its models (and relations).
+  // A type that drops below min-samples loses its models (and relations), but only when
+  // asked for (SPEC §11): without replace, learn refuses, names them and changes nothing.
   s->exec(
       "DELETE FROM placements WHERE type = 'HohesCOrange' AND pk NOT IN "
       "(SELECT pk FROM placements WHERE type = 'HohesCOrange' LIMIT 5)");
-  LearnReport fifth = learn(*s, {});
+  try {
+    learn(*s, {});
+    FAIL("learn removed models without replace");
+  } catch (const Error& e) {
+    CHECK(e.kind() == Error::Kind::Conflict);
+    CHECK_THAT(e.what(), Catch::Contains("would remove 2 models") &&
+                             Catch::Contains("HohesCOrange destination (5 usable)") &&
+                             Catch::Contains("HohesCOrange storage (5 usable)") &&
+                             Catch::Contains("--replace"));
+  }
+  CHECK(load_model(*s, kThesisKey, "HohesCOrange", Role::Destination));
+  LearnOptions replace;
+  replace.replace = true;
+  LearnReport fifth = learn(*s, replace);
   CHECK(fifth.removed == 2);
+  REQUIRE(fifth.removed_models.size() == 2);
+  CHECK(fifth.removed_models[0].type == "HohesCOrange");
+  CHECK(fifth.removed_models[0].n == 5);
   CHECK(fifth.refit == 0);
   CHECK(!load_model(*s, kThesisKey, "HohesCOrange", Role::Destination));
   CHECK(load_relations(*s, kThesisKey, "BowlLarge", "HohesCOrange").empty());
@@ -203,15 +220,20 @@ TEST_CASE("learn: synthetic seats, surface frame, bad options") {
   CHECK(m->components[0].mean.x() < m->components[2].mean.x());  // ordered by mean x
   LearnOptions surf;
   surf.frame = "surface";
-  learn(s, surf);
+  LearnReport rs = learn(s, surf);
   auto ms = load_model(s, Key{"K", "H", "C", "T"}, "Cup", Role::Destination);
   REQUIRE(ms);
   CHECK(ms->frame == "surface");
   CHECK(ms->surface == std::optional<std::string>("Table"));
   REQUIRE(ms->components.size() == 3);
   CHECK(ms->components[0].mean.x() == Approx(m->components[0].mean.x() - 1).margin(1e-9));
-  // Storage rows have no surface-frame pose: no storage model in the surface frame.
-  CHECK(!load_model(s, Key{"K", "H", "C", "T"}, "Cup", Role::Storage));
+  // Storage needs no table frame: the storage model stays in the map frame, unchanged.
+  auto st = load_model(s, Key{"K", "H", "C", "T"}, "Cup", Role::Storage);
+  REQUIRE(st);
+  CHECK(st->frame == "map");
+  CHECK(rs.refit == 1);
+  CHECK(rs.reused == 1);
+  CHECK(rs.removed == 0);
 
   LearnOptions bad;
   bad.frame = "world";

@@ -225,6 +225,40 @@ test(first_option_wins) :-
     assertion(M == Storage),
     placement_costmap(spoon, [grid(false), resolution(0.5), resolution(0)], _).
 
+% resolved(T) names the VR type an alias resolved to (issue 15 item 13); the costmap term
+% keeps its shape. On the thesis data spoon is SpoonSoup (53 placements against 18).
+test(resolved_type) :-
+    placement_costmap(spoon, [resolved(T), grid(false)], C),
+    assertion(T == 'SpoonSoup'),
+    assertion(C = costmap(_, none)),
+    placement_costmap('BowlLarge', [grid(false), resolved(B)], _),
+    assertion(B == 'BowlLarge'),
+    symbolic_location(cup, [resolved(U)], L),
+    assertion(memberchk(U, ['Cup', 'GlassRound', 'GlassTall'])),
+    symbolic_location(U, [], L2),
+    assertion(L == L2),
+    symbolic_location(spoon, [role(storage), resolved(S)], _),
+    assertion(S == 'SpoonSoup'),
+    \+ placement_costmap(spoon, [resolved('SpoonDessert'), grid(false)], _).
+
+% Seeds are integers in 0..2^64-1: a bigint is out of range, not "no integer", and a
+% negative seed is refused rather than wrapped (issue 15 item 11).
+test(seed_bigint, [error(domain_error(between(0, 18446744073709551615),
+                                      99999999999999999999999), _)]) :-
+    costmap_seed(99999999999999999999999).
+test(seed_negative, [error(domain_error(between(0, _), -1), _)]) :-
+    costmap_seed(-1).
+test(seed_largest) :-
+    costmap_seed(18446744073709551615).
+test(grid_cols_range, [error(domain_error(between(0, 2147483647), 4294967297), _)]) :-
+    costmap_value(costmap([component(0, 1.0, mean(0, 0), cov(1, 0, 1), yaw(0, 1))],
+                          grid(0.0, 0.0, 0.01, 4294967297, 1, [[1.0]])), 0, 0, _).
+test(component_index_bigint, [error(domain_error(between(0, 2147483647), _), _)]) :-
+    costmap_sample(costmap([component(99999999999999999999, 1.0, mean(0, 0), cov(1, 0, 1),
+                                      yaw(0, 1))], none), _).
+test(samples_bigint, [error(representation_error(int64_t), _)]) :-
+    costmap_samples(costmap([], none), 99999999999999999999, _).
+
 % A component index is an integer (a float such as 0.0 was accepted).
 test(component_index_float, [error(type_error(integer, 0.0), _)]) :-
     costmap_sample(costmap([component(0.0, 1.0, mean(0, 0), cov(1, 0, 1), yaw(0, 1))], none), _).

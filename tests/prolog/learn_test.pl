@@ -98,6 +98,19 @@ test(option_force_on, [error(type_error(boolean, on), _)]) :-
 test(first_option_wins, [R == learn_report(0, 20, 0)]) :-   % bic again: nothing to refit
     placekb_learn([criterion(bic), criterion(aic), report(R)]).
 
+% Integer options have ranges, and say so (issue 15 item 11): a bigint or 2^32+1 is out
+% of range instead of "integer expected, found ... (an integer)" or truncated to 1.
+test(max_components_zero, [error(domain_error(between(1, 1000), 0), _)]) :-
+    placekb_learn([max_components(0)]).
+test(max_components_wraps, [error(domain_error(between(1, 1000), 4294967297), _)]) :-
+    placekb_learn([max_components(4294967297)]).
+test(min_samples_bigint, [error(domain_error(between(1, 2147483647), _), _)]) :-
+    placekb_learn([min_samples(99999999999999999999999)]).
+test(seed_negative, [error(domain_error(between(0, _), -1), _)]) :-
+    placekb_learn([seed(-1)]).
+test(replace_no_boolean, [error(type_error(boolean, yes), _)]) :-
+    placekb_learn([replace(yes)]).
+
 % Errors from placekb::Error name the predicate in their context (it was unbound).
 test(error_context, [C = context(placekb:placement_component/7, Msg)]) :-
     catch(placement_component(_, shelf, _, _, _, _, _), error(_, C), true),
@@ -105,3 +118,49 @@ test(error_context, [C = context(placekb:placement_component/7, Msg)]) :-
     assertion(string(Msg)).
 
 :- end_tests(learn).
+
+% Models are removed only when asked for (issue 15 item 3, SPEC §11): min_samples(100)
+% would remove every model of the thesis data; without replace(true) the call raises an
+% error naming them and the models stay; with it they go and the report counts them.
+replace_setup :-
+    shared_file_or_skip('thesis_placements.csv', Csv),
+    temp_store(Db),
+    cli(['--db', Db, 'import-csv', Csv]),
+    nb_setval(learn_replace_db, Db),
+    placekb_open(Db),
+    placekb_learn([]).
+
+replace_cleanup :-
+    placekb_close,
+    nb_getval(learn_replace_db, Db),
+    remove_store(Db).
+
+model_count(N) :-
+    aggregate_all(count, placement_component(_, _, 0, _, _, _, _), N).
+
+:- begin_tests(learn_replace, [setup(replace_setup), cleanup(replace_cleanup)]).
+
+test(refuses_removal) :-
+    model_count(N0),
+    assertion(N0 == 20),
+    catch(placekb_learn([min_samples(100)]), error(E, _), true),
+    assertion(nonvar(E)),
+    E = placekb_error(Msg),
+    assertion(sub_string(Msg, _, _, _, "would remove 20 models")),
+    assertion(sub_string(Msg, _, _, _, "BowlLarge destination")),
+    assertion(sub_string(Msg, _, _, _, "replace(true)")),
+    model_count(N1),
+    assertion(N1 == 20).
+
+test(replace_false_refuses, [error(placekb_error(_), _)]) :-
+    placekb_learn([min_samples(100), replace(false)]).
+
+test(replace_removes, [R == learn_report(0, 0, 20)]) :-
+    placekb_learn([min_samples(100), replace(true), report(R)]),
+    model_count(N),
+    assertion(N == 0).
+
+test(relearn_is_no_replacement, [R == learn_report(20, 0, 0)]) :-
+    placekb_learn([report(R)]).
+
+:- end_tests(learn_replace).
