@@ -69,9 +69,35 @@ void write_marker(const fs::path& dir, const std::vector<std::string>& files) {
     std::ofstream out(tmp, std::ios::trunc);
     out << kMarkerHeader << '\n';
     for (const auto& f : files) out << f << '\n';
-    if (!out) throw Error(Error::Kind::Internal, fmt::format("demo: cannot write {}", tmp.string()));
+    if (!out)
+      throw Error(Error::Kind::Internal, fmt::format("demo: cannot write {}", tmp.string()));
   }
   fs::rename(tmp, dir / kMarker);
+}
+
+// Whether every entry of dir is a name the demo writes (demo.db and its -wal/-shm,
+// spoon_costmap.png, episodes/ holding only EventData_*.json and RawData_*.json files):
+// a directory an earlier placekb demo made, before it left a marker.
+bool earlier_demo(const fs::path& dir) {
+  auto demo_episode = [](const fs::directory_entry& e) {
+    const std::string n = e.path().filename().string();
+    return e.is_regular_file() && !e.is_symlink() && n.ends_with(".json") &&
+           (n.starts_with("EventData_") || n.starts_with("RawData_"));
+  };
+  bool any = false;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    any = true;
+    if (n == "episodes" && e.is_directory() && !e.is_symlink()) {
+      for (const auto& f : fs::directory_iterator(e.path()))
+        if (!demo_episode(f)) return false;
+    } else if (!(e.is_regular_file() && !e.is_symlink() &&
+                 (n == "demo.db" || n == "demo.db-wal" || n == "demo.db-shm" ||
+                  n == "spoon_costmap.png"))) {
+      return false;
+    }
+  }
+  return any;
 }
 
 // Makes dir ready for the demo's files: refuses a directory the demo did not make (unless
@@ -84,7 +110,14 @@ void prepare_dir(const fs::path& dir, bool replace) {
                 fmt::format("demo: {} exists and is not a directory", dir.string()));
   const bool ours = fs::exists(marker);
   std::vector<std::string> foreign;
-  if (fs::is_directory(dir) && !ours) {
+  if (fs::is_directory(dir) && !ours && earlier_demo(dir)) {
+    // A demo directory from a placekb before the marker: only the demo's own file names,
+    // so nothing of the user's is at stake. Nothing is deleted; the demo's files are
+    // rewritten.
+    fmt::print("0. dir:      {}: holds only the files of an earlier demo; rewriting them\n",
+               dir.string());
+    replace = true;
+  } else if (fs::is_directory(dir) && !ours) {
     for (const auto& e : fs::directory_iterator(dir)) {
       foreign.push_back(e.path().filename().string());
       if (foreign.size() > 3) break;
@@ -96,9 +129,9 @@ void prepare_dir(const fs::path& dir, bool replace) {
           fmt::format("demo: {} was not made by placekb demo (it holds {}{}); choose a new or "
                       "empty --dir, or pass --replace to write the demo's files into it "
                       "(files of the same names are replaced, nothing else is deleted)",
-                      dir.string(), fmt::join(foreign.begin(), foreign.begin() +
-                                                               std::min<size_t>(3, foreign.size()),
-                                              ", "),
+                      dir.string(),
+                      fmt::join(foreign.begin(),
+                                foreign.begin() + std::min<size_t>(3, foreign.size()), ", "),
                       foreign.size() > 3 ? ", ..." : ""));
     }
   }
@@ -124,7 +157,7 @@ void note_replaced(const fs::path& dir, const std::vector<std::string>& files) {
   for (const auto& f : files)
     if (fs::exists(fs::symlink_status(dir / f))) there.push_back(f);
   if (there.empty()) return;
-  fmt::print("0. dir:      --replace: replacing {} existing file{} in {}: {}{}\n", there.size(),
+  fmt::print("0. dir:      replacing {} existing file{} in {}: {}{}\n", there.size(),
              there.size() == 1 ? "" : "s", dir.string(),
              fmt::join(there.begin(), there.begin() + std::min<size_t>(5, there.size()), ", "),
              there.size() > 5 ? ", ..." : "");

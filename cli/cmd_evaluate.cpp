@@ -12,8 +12,8 @@
 #include <regex>
 
 #include "cli/command.h"
-#include "cli/validators.h"
 #include "cli/costmap_options.h"
+#include "cli/validators.h"
 #include "db/placements.h"
 #include "db/store.h"
 #include "generator/generator.h"

@@ -46,9 +46,10 @@ const cli::Registrar reg{
             } else {
               fmt::print("imported {} placements from {} as import {}", r.rows, o->file, r.name);
               if (!r.name_taken_by.empty())
-                fmt::print(" (import {} holds other placements; to replace it: placekb "
-                           "import-csv --replace {} FILE)",
-                           r.name_taken_by, r.name_taken_by);
+                fmt::print(
+                    " (import {} holds other placements; to replace it: placekb "
+                    "import-csv --replace {} FILE)",
+                    r.name_taken_by, r.name_taken_by);
               fmt::print("\n");
             }
             break;

@@ -62,8 +62,8 @@ void print_json(const learner::LearnReport& r) {
   std::string unknown = "[";
   for (size_t i = 0; i < r.unknown_surfaces.size(); ++i) {
     const auto& u = r.unknown_surfaces[i];
-    unknown += fmt::format("{}{{\"kitchen\":{},\"surface\":{},\"placements\":{}}}",
-                           i ? "," : "", json_string(u.kitchen), json_string(u.surface), u.rows);
+    unknown += fmt::format("{}{{\"kitchen\":{},\"surface\":{},\"placements\":{}}}", i ? "," : "",
+                           json_string(u.kitchen), json_string(u.surface), u.rows);
   }
   unknown += "]";
   fmt::print(
@@ -80,9 +80,10 @@ void print_notes(const learner::LearnReport& r, const learner::LearnOptions& o) 
   const int64_t incomplete = p.total - p.complete;
   fmt::print("placements: {} complete, {} incomplete", p.complete, incomplete);
   if (incomplete > 0)
-    fmt::print(" ({} without a pose, {} without a surface; incomplete placements are not "
-               "learned from)",
-               p.no_pose, p.no_surface);
+    fmt::print(
+        " ({} without a pose, {} without a surface; incomplete placements are not "
+        "learned from)",
+        p.no_pose, p.no_surface);
   fmt::print("\n");
   for (const auto& u : r.unknown_surfaces)
     fmt::print(
@@ -117,8 +118,9 @@ void print_table(const learner::LearnReport& r) {
     wk = std::max(wk, key_text(m.key).size());
     wt = std::max(wt, m.type.size());
   }
-  fmt::print("{:<{}}  {:<11}  {:<{}}  {:>4}  {:>2}  {:>7}  {:>9}  {}\n", "key", wk, "role", "type",
-             wt, "n", "k", "score", "loglik", "");
+  if (!r.models.empty())  // no header over an empty table: the notes below say why
+    fmt::print("{:<{}}  {:<11}  {:<{}}  {:>4}  {:>2}  {:>7}  {:>9}  {}\n", "key", wk, "role",
+               "type", wt, "n", "k", "score", "loglik", "");
   for (const auto& m : r.models) {
     fmt::print("{:<{}}  {:<11}  {:<{}}  {:>4}  {:>2}  {:>7}  {:>9}  {}\n", key_text(m.key), wk,
                learner::role_name(m.role), m.type, wt, m.n, m.k,

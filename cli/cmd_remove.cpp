@@ -51,9 +51,8 @@ Removed remove_episode(const db::Store& store, const std::string& name) {
     auto all = store.prepare("SELECT name FROM episodes ORDER BY id LIMIT 6");
     for (int n = 0; all.step(); ++n)
       known += n == 0 ? all.text(0) : n < 5 ? ", " + all.text(0) : std::string(", ...");
-    throw Error(Error::Kind::NotFound,
-                fmt::format("no episode named '{}' (episodes: {})", name,
-                            known.empty() ? "none" : known));
+    throw Error(Error::Kind::NotFound, fmt::format("no episode named '{}' (episodes: {})", name,
+                                                   known.empty() ? "none" : known));
   }
   const int64_t id = find.int64(0);
   Removed r{"episode", name};

@@ -34,7 +34,8 @@ const cli::Registrar reg{
       auto o = std::make_shared<Options>();
       sub.add_option("TYPE", o->type, "Object type: a VR type or an alias (spoon)")->required();
       sub.add_option("--placed", o->placed, "An object already placed, TYPE:X,Y (repeatable)");
-      sub.add_option("-n", o->n, "How many poses")->check(cli::int_range<int64_t>(0, cli::kMaxSamplesLimit));
+      sub.add_option("-n", o->n, "How many poses")
+          ->check(cli::int_range<int64_t>(0, cli::kMaxSamplesLimit));
       sub.add_option("--seed", o->seed, "Random seed (same seed, same poses)")
           ->check(cli::seed_range());
       sub.add_option("--weights", o->weights, "learned (renormalised) or uniform")

@@ -105,9 +105,8 @@ inline std::string json_costmap(const learner::Costmap& cm, const learner::Grid*
   std::string out =
       fmt::format(R"({{"type":{},{},"key":{},"role":"{}","surface":{},"rule":"{}","anchor":{},)",
                   json_string(cm.type), json_resolution(cm.resolution), json_key(cm.key),
-                  learner::role_name(cm.role),
-                  cm.surface ? json_string(*cm.surface) : "null", learner::rule_name(cm.rule),
-                  cm.anchor.empty() ? "null" : json_string(cm.anchor));
+                  learner::role_name(cm.role), cm.surface ? json_string(*cm.surface) : "null",
+                  learner::rule_name(cm.rule), cm.anchor.empty() ? "null" : json_string(cm.anchor));
   out += "\"placed\":[";
   for (size_t i = 0; i < cm.placed.size(); ++i) {
     const auto& p = cm.placed[i];

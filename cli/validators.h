@@ -74,7 +74,9 @@ inline CLI::Validator finite_number(bool positive = false, bool nonnegative = fa
           return fmt::format("{} is not {}", in, what);
         return {};
       },
-      positive ? "NUMBER > 0" : nonnegative ? "NUMBER >= 0" : "NUMBER");
+      positive      ? "NUMBER > 0"
+      : nonnegative ? "NUMBER >= 0"
+                    : "NUMBER");
 }
 
 inline CLI::Validator positive_number() {

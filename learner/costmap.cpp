@@ -167,8 +167,7 @@ Key CostmapEngine::resolve_key(const KeyFilter& filter) {
   return learner::resolve_key(*cache_->keys, filter);
 }
 
-TypeResolution CostmapEngine::resolve_queried(const std::string& name, const Key& key,
-                                              Role role) {
+TypeResolution CostmapEngine::resolve_queried(const std::string& name, const Key& key, Role role) {
   const auto& types = resolve(name);
   if (types.empty()) throw Error(Error::Kind::NotFound, fmt::format("unknown type {}", name));
   TypeResolution out;

@@ -99,7 +99,7 @@ struct TypeResolution {
 };
 
 struct Costmap {
-  std::string type;  // the resolved VR type
+  std::string type;           // the resolved VR type
   TypeResolution resolution;  // how the queried name became `type`
   Key key;
   Role role = Role::Destination;

@@ -163,7 +163,7 @@ std::vector<Input> collect(const db::Store& store, const LearnOptions& o, LearnR
       }
       // Storage surfaces are drawers and shelves: storage models stay in the map frame.
       const bool surface_frame = o.frame == "surface" && role == Role::Destination;
-      Input in{tk.first, tk.second, role, surface_frame ? "surface" : "map",
+      Input in{tk.first, tk.second,    role,        surface_frame ? "surface" : "map",
                {},       std::nullopt, std::nullopt};
       in.symbolic = r == 0 ? mode(storage_counts[{tk.first.kitchen, tk.second}]) : mode(here);
       if (surface_frame) in.surface = mode(here);
@@ -186,8 +186,7 @@ std::vector<Input> collect(const db::Store& store, const LearnOptions& o, LearnR
       }
       if (static_cast<int>(in.rows.size()) < o.min_samples) {
         if (!in.rows.empty())
-          report.skipped.push_back(
-              {in.key, in.type, in.role, static_cast<int>(in.rows.size())});
+          report.skipped.push_back({in.key, in.type, in.role, static_cast<int>(in.rows.size())});
         continue;
       }
       std::sort(in.rows.begin(), in.rows.end());

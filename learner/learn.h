@@ -74,8 +74,8 @@ struct LearnReport {
   int refit = 0, reused = 0, removed = 0;
   size_t relations = 0;
   // Why the rest was not learned (the `learn` summary):
-  db::PlacementCounts placements;      // all rows; incomplete ones are never learned from
-  std::vector<ModelRef> skipped;       // 1..min_samples-1 usable placements, no model
+  db::PlacementCounts placements;        // all rows; incomplete ones are never learned from
+  std::vector<ModelRef> skipped;         // 1..min_samples-1 usable placements, no model
   std::vector<ModelRef> removed_models;  // with replace: the models removed
   // frame "surface": destination rows left out because their surface's pose is unknown.
   struct UnknownSurface {

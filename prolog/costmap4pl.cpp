@@ -85,9 +85,8 @@ Options get_options(term_t list, bool query_options) {
     kWeights,
     kGrid
   };
-  static const OptionNames costmap_names{"kitchen", "human",  "context",    "table",
-                                         "role",    "resolved", "placed", "resolution",
-                                         "weights", "grid"};
+  static const OptionNames costmap_names{"kitchen",  "human",  "context",    "table",   "role",
+                                         "resolved", "placed", "resolution", "weights", "grid"};
   static const OptionNames location_names{"kitchen", "human", "context",
                                           "table",   "role",  "resolved"};
   const OptionValues v = read_options(list, query_options ? costmap_names : location_names);

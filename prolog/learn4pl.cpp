@@ -215,9 +215,9 @@ foreign_t pl_placekb_learn(term_t a0, int, control_t ctx) {
       kReport,
       kReplace
     };
-    static const OptionNames names{"criterion",          "max_components", "min_samples",
-                                   "seed",               "frame",          "storage_components",
-                                   "force",              "report",         "replace"};
+    static const OptionNames names{"criterion", "max_components", "min_samples",
+                                   "seed",      "frame",          "storage_components",
+                                   "force",     "report",         "replace"};
     const OptionValues opt = read_options(a0, names);
     // The ranges of `placekb learn` (cli/validators.h).
     auto count = [&](int i, int lo, int hi) {

@@ -106,7 +106,7 @@ int64_t get_int_in(term_t t, int64_t lo, int64_t hi);
 // A seed: an integer in 0..2^64-1 (domain_error(between(0, 18446744073709551615), X)
 // outside; negative seeds are not wrapped around).
 uint64_t get_seed(term_t t);
-bool get_bool(term_t t);      // true or false (must_be(boolean)), type_error(boolean, X)
+bool get_bool(term_t t);  // true or false (must_be(boolean)), type_error(boolean, X)
 // A type name given as 'GraspingSomething', knowrob:'GraspingSomething' (any prefix),
 // 'knowrob:GraspingSomething' or a full IRI; returns the local name. type_error(type_name,
 // X) for anything else, type_error(atom, P) for a prefix P that is no atom.

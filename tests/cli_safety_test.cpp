@@ -139,8 +139,8 @@ TEST_CASE("import-csv: each import its own name, identical content a no-op", "[c
   // The same content again: nothing imported, said so.
   r = cli(dir, "--db s.db import-csv sub/thesis_placements.csv");
   CHECK(r.rc == 0);
-  CHECK_THAT(r.out, Catch::Contains("nothing imported") &&
-                        Catch::Contains("thesis_placements-2.csv"));
+  CHECK_THAT(r.out,
+             Catch::Contains("nothing imported") && Catch::Contains("thesis_placements-2.csv"));
   CHECK(count(dir.file("s.db"), "SELECT count(*) FROM placements") == 40);
   // stats lists the imports by name.
   r = cli(dir, "--db s.db stats");
@@ -175,8 +175,9 @@ TEST_CASE("learn removes models only with --replace and says which", "[cli]") {
   CHECK(count(dir.file("s.db"), "SELECT count(*) FROM models") == 4);
   r = cli(dir, "--db s.db learn --min-samples 13 --replace");
   CHECK(r.rc == 0);
-  CHECK_THAT(r.out, Catch::Contains("removed: K/H/C/t Cup destination (now 12 usable placements)") &&
-                        Catch::Contains("removed: K/H/C/t Cup storage"));
+  CHECK_THAT(r.out,
+             Catch::Contains("removed: K/H/C/t Cup destination (now 12 usable placements)") &&
+                 Catch::Contains("removed: K/H/C/t Cup storage"));
   CHECK(count(dir.file("s.db"), "SELECT count(*) FROM models") == 2);
   // Refitting from new data is not a replacement: no --replace needed.
   write_file(dir.path() / "more.csv", kHeader + "\n" + rows("BowlLarge", 3, 0.1, 0.35));
@@ -224,13 +225,13 @@ TEST_CASE("demo --dir refuses a directory it did not make and never deletes othe
   write_file(notes, "my notes\n");
   auto r = cli(dir, "demo --dir demo2 --episodes 8");
   CHECK(r.rc == 1);
-  CHECK_THAT(r.err, Catch::Contains("was not made by placekb demo") &&
-                        Catch::Contains("--replace"));
+  CHECK_THAT(r.err,
+             Catch::Contains("was not made by placekb demo") && Catch::Contains("--replace"));
   CHECK(slurp(notes) == "my notes\n");
   CHECK_FALSE(fs::exists(dir.path() / "demo2/demo.db"));
   // --replace writes the demo's files beside the user's; a rerun rewrites its own only.
-  for (const char* args : {"demo --dir demo2 --episodes 8 --replace", "demo --dir demo2 --episodes 8",
-                           "demo --dir demo2 --episodes 12"}) {
+  for (const char* args : {"demo --dir demo2 --episodes 8 --replace",
+                           "demo --dir demo2 --episodes 8", "demo --dir demo2 --episodes 12"}) {
     r = cli(dir, args);
     CHECK(r.rc == 0);
     CHECK(slurp(notes) == "my notes\n");
@@ -242,6 +243,19 @@ TEST_CASE("demo --dir refuses a directory it did not make and never deletes othe
   r = cli(dir, "demo --dir fresh --episodes 8");
   CHECK(r.rc == 0);
   CHECK(fs::exists(dir.path() / "fresh/.placekb-demo"));
+  // A directory an earlier placekb demo made (no marker yet, only the demo's file names)
+  // is rewritten without a flag; one more file of the user's and it is refused again.
+  write_file(dir.path() / "old/demo.db", "");
+  write_file(dir.path() / "old/episodes/RawData_x.json", "{}");
+  r = cli(dir, "demo --dir old --episodes 8");
+  CHECK(r.rc == 0);
+  CHECK_THAT(r.out, Catch::Contains("holds only the files of an earlier demo"));
+  CHECK(fs::exists(dir.path() / "old/episodes/RawData_x.json"));  // not deleted
+  write_file(dir.path() / "old2/spoon_costmap.png", "");
+  write_file(dir.path() / "old2/episodes/notes.md", "mine\n");
+  r = cli(dir, "demo --dir old2 --episodes 8");
+  CHECK(r.rc == 1);
+  CHECK(slurp(dir.path() / "old2/episodes/notes.md") == "mine\n");
 }
 
 TEST_CASE("remove deletes an episode or an import on purpose and says what", "[cli]") {
@@ -253,10 +267,10 @@ TEST_CASE("remove deletes an episode or an import on purpose and says what", "[c
   REQUIRE(cli(dir, "--db s.db learn").rc == 0);
   const int64_t episodes = count(dir.file("s.db"), "SELECT count(*) FROM episodes");
   REQUIRE(episodes >= 1);
-  const int64_t extracted = count(
-      dir.file("s.db"),
-      "SELECT count(*) FROM placements p JOIN episodes e ON e.id = p.episode_id "
-      "WHERE e.name = 'breakfast_1'");
+  const int64_t extracted =
+      count(dir.file("s.db"),
+            "SELECT count(*) FROM placements p JOIN episodes e ON e.id = p.episode_id "
+            "WHERE e.name = 'breakfast_1'");
   REQUIRE(extracted > 0);
 
   auto r = cli(dir, "--db s.db remove --episode breakfast_1");
@@ -330,9 +344,9 @@ TEST_CASE("locate, sample and costmap name the VR type an alias resolved to", "[
   auto r = cli(dir, "--db s.db locate cup");
   CHECK(r.rc == 0);
   CHECK(r.out.substr(0, r.out.find('\n')) == "Table");
-  CHECK_THAT(r.out, Catch::Contains(
-                        "type: cup -> GlassRound (the one of Cup, GlassRound with the most "
-                        "placements)"));
+  CHECK_THAT(r.out,
+             Catch::Contains("type: cup -> GlassRound (the one of Cup, GlassRound with the most "
+                             "placements)"));
   r = cli(dir, "--db s.db locate cup --json");
   CHECK_THAT(r.out, Catch::Contains(R"("type":"GlassRound","requested":"cup")"));
   r = cli(dir, "--db s.db sample cup -n 2");
@@ -345,7 +359,8 @@ TEST_CASE("locate, sample and costmap name the VR type an alias resolved to", "[
   CHECK_THAT(r.out, Catch::Contains("type: cup -> GlassRound"));
   r = cli(dir, "--db s.db costmap cup --json");
   CHECK_THAT(r.out,
-             Catch::Contains(R"("type":"GlassRound","requested":"cup","candidates":["Cup","GlassRound"])"));
+             Catch::Contains(
+                 R"("type":"GlassRound","requested":"cup","candidates":["Cup","GlassRound"])"));
   // A VR type resolves to itself.
   r = cli(dir, "--db s.db locate Cup --storage");
   CHECK_THAT(r.out, Catch::Contains("type: Cup\n"));
@@ -409,8 +424,8 @@ TEST_CASE("every table-printing command takes --json: surface list", "[cli]") {
   r = cli(dir, "--db s.db surface list --json");
   CHECK(r.rc == 0);
   CHECK_THAT(r.out, Catch::StartsWith("[\n{\"kitchen\":\"K\",\"name\":\"Table\",\"x\":1.5,"));
-  for (const char* c : {"stats --json", "placements --json", "alias list --json", "learn --json",
-                        "poses --json"}) {
+  for (const char* c :
+       {"stats --json", "placements --json", "alias list --json", "learn --json", "poses --json"}) {
     r = cli(dir, std::string("--db s.db ") + c);
     CHECK(r.rc == 0);
     CHECK((r.out.front() == '{' || r.out.front() == '['));
