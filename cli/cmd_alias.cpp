@@ -29,7 +29,10 @@ const placekb::cli::Registrar reg{
       for (auto* c : {add, rm, ls}) c->fallthrough();  // `alias add A T --db F`
       ls->add_flag("--json", o->json, "Write JSON");
       return [o, add, rm, ls](const placekb::cli::Context& ctx) {
-        auto store = placekb::db::Store::open(ctx.db_path);
+        auto store =
+            placekb::cli::open_store(ctx.db_path, add->parsed()  ? placekb::cli::Access::Create
+                                                  : rm->parsed() ? placekb::cli::Access::Write
+                                                                 : placekb::cli::Access::Read);
         if (add->parsed()) {
           placekb::db::add_alias(store, o->alias, o->type);
           fmt::print("{} -> {}\n", o->alias, o->type);

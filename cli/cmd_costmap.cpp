@@ -69,9 +69,7 @@ const cli::Registrar reg{
       sub.add_option("--seed", o->seed, "Seed of the pictured samples");
       return [o](const cli::Context& ctx) {
         auto placed = cli::parse_placed(o->placed);
-        db::OpenOptions oo;
-        oo.read_only = true;
-        auto store = db::Store::open(ctx.db_path, oo);
+        auto store = cli::open_store(ctx.db_path, cli::Access::Read);
         learner::CostmapEngine engine(store);
         learner::CostmapQuery q{o->type, engine.resolve_key(o->key.filter()), o->key.role(),
                                 std::move(placed), learner::parse_weights(o->weights)};

@@ -76,7 +76,7 @@ int run(const Options& o) {
              truth.episodes.size(), truth.samples, episodes.string(), sw.lap());
 
   // 2. Ingest.
-  auto store = db::Store::open(db.string());
+  auto store = cli::open_store(db.string(), cli::Access::Create);
   ingest::Options io;
   const auto rep = ingest::ingest_paths(store, {episodes.string()}, io);
   uint64_t events = 0, samples = 0;

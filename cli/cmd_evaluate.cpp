@@ -196,9 +196,7 @@ const cli::Registrar reg{
           ->check(CLI::IsMember({"fit", "sim"}));
       o->key.add(sub);
       return [o](const cli::Context& ctx) {
-        db::OpenOptions oo;
-        oo.read_only = true;
-        auto store = db::Store::open(ctx.db_path, oo);
+        auto store = cli::open_store(ctx.db_path, cli::Access::Read);
         learner::EvalOptions e = o->eval;
         e.key = o->key.filter();
         e.objects = split(o->objects);

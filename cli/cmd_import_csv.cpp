@@ -12,7 +12,8 @@ const placekb::cli::Registrar reg{"import-csv", "Import placements from a thesis
                                     auto file = std::make_shared<std::string>();
                                     sub.add_option("FILE", *file, "CSV file")->required();
                                     return [file](const placekb::cli::Context& ctx) {
-                                      auto store = placekb::db::Store::open(ctx.db_path);
+                                      auto store = placekb::cli::open_store(
+                                          ctx.db_path, placekb::cli::Access::Create);
                                       size_t n = placekb::reasoner::import_csv(store, *file);
                                       fmt::print("imported {} placements from {}\n", n, *file);
                                       return 0;

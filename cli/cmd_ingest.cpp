@@ -42,7 +42,7 @@ const placekb::cli::Registrar reg{
           ->capture_default_str()
           ->check(CLI::Range(1, 256));
       return [args](const placekb::cli::Context& ctx) {
-        auto store = placekb::db::Store::open(ctx.db_path);
+        auto store = placekb::cli::open_store(ctx.db_path, placekb::cli::Access::Create);
         placekb::ingest::Options opts = args->opts;
         opts.progress = ctx.stderr_is_tty;
         // Placements are derived from episodes: extract each one's inside its own

@@ -89,7 +89,7 @@ const cli::Registrar reg{
       sub.add_flag("--json", a->json, "print the summary as JSON");
       return [a](const cli::Context& ctx) {
         a->opts.criterion = learner::parse_criterion(a->criterion);
-        auto store = db::Store::open(ctx.db_path);
+        auto store = cli::open_store(ctx.db_path, cli::Access::Write);
         // Episodes that were ingested without their placements get them first.
         reasoner::refresh_placements(store);
         learner::LearnReport r = learner::learn(store, a->opts);

@@ -27,9 +27,7 @@ const cli::Registrar reg{
       o->key.add(sub);
       sub.add_flag("--json", o->json, "JSON output");
       return [o](const cli::Context& ctx) {
-        db::OpenOptions oo;
-        oo.read_only = true;
-        auto store = db::Store::open(ctx.db_path, oo);
+        auto store = cli::open_store(ctx.db_path, cli::Access::Read);
         learner::CostmapEngine engine(store);
         const auto key = engine.resolve_key(o->key.filter());
         const auto role = o->key.role();

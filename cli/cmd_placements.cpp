@@ -100,7 +100,7 @@ const placekb::cli::Registrar reg{
       sub.add_option("--type", o->type, "Only this object type (a VR type or an alias, e.g. bowl)");
       sub.add_flag("--complete", o->complete, "Only complete placements");
       return [o](const placekb::cli::Context& ctx) {
-        auto store = placekb::db::Store::open(ctx.db_path);
+        auto store = placekb::cli::open_store(ctx.db_path, placekb::cli::Access::Read);
         placekb::reasoner::refresh_placements(store);
         placekb::db::PlacementFilter f;
         if (!o->episode.empty()) f.episode = o->episode;

@@ -30,9 +30,7 @@ const placekb::cli::Registrar reg{
       sub.add_flag("--json", a->json, "One JSON array of objects")->excludes(csv);
       return [a](const placekb::cli::Context& ctx) {
         using placekb::Error;
-        placekb::db::OpenOptions oo;
-        oo.read_only = true;
-        auto store = placekb::db::Store::open(ctx.db_path, oo);
+        auto store = placekb::cli::open_store(ctx.db_path, placekb::cli::Access::Read);
         if (a->episode) {
           auto q = store.prepare("SELECT 1 FROM episodes WHERE name = ?");
           q.bind(1, *a->episode);

@@ -39,9 +39,7 @@ const cli::Registrar reg{
       o->key.add(sub);
       return [o](const cli::Context& ctx) {
         auto placed = cli::parse_placed(o->placed);
-        db::OpenOptions oo;
-        oo.read_only = true;
-        auto store = db::Store::open(ctx.db_path, oo);
+        auto store = cli::open_store(ctx.db_path, cli::Access::Read);
         learner::CostmapEngine engine(store);
         auto cm = engine.query({o->type, engine.resolve_key(o->key.filter()), o->key.role(),
                                 std::move(placed), learner::parse_weights(o->weights)});

@@ -8,7 +8,7 @@ namespace {
 const placekb::cli::Registrar reg{
     "schema", "Open (and migrate) the store and print its schema version", [](CLI::App&) {
       return [](const placekb::cli::Context& ctx) {
-        auto store = placekb::db::Store::open(ctx.db_path);
+        auto store = placekb::cli::open_store(ctx.db_path, placekb::cli::Access::Write);
         fmt::print("{} schema version {}\n", ctx.db_path, store.schema_version());
         return 0;
       };

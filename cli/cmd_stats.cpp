@@ -53,9 +53,7 @@ const placekb::cli::Registrar reg{
       auto json = std::make_shared<bool>(false);
       sub.add_flag("--json", *json, "Machine-readable output");
       return [json](const placekb::cli::Context& ctx) {
-        placekb::db::OpenOptions oo;
-        oo.read_only = true;
-        auto store = placekb::db::Store::open(ctx.db_path, oo);
+        auto store = placekb::cli::open_store(ctx.db_path, placekb::cli::Access::Read);
         std::map<Key, Group> groups;
         Group total;
         auto key_of = [](const placekb::db::Statement& s) {

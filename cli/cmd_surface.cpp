@@ -36,7 +36,8 @@ const cli::Registrar reg{
       set->add_option("--yaw", o->yaw, "Rotation about z (rad)");
       auto* list = sub.add_subcommand("list", "Print the stored surfaces");
       return [o, set, list](const cli::Context& ctx) {
-        auto store = db::Store::open(ctx.db_path);
+        auto store =
+            cli::open_store(ctx.db_path, set->parsed() ? cli::Access::Create : cli::Access::Read);
         if (set->parsed()) {
           db::set_surface(store, o->kitchen, o->name, o->x, o->y, o->z, o->yaw, o->sx, o->sy,
                           o->sz);

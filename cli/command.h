@@ -5,6 +5,7 @@
 // setup_fn adds its options to the CLI11 subcommand and returns the function that
 // runs it. main.cpp parses, resolves the database path, and maps errors to exit codes:
 // 0 success, 1 bad input or failed query (placekb::Error), 2 usage (CLI11 or Error::Usage).
+// Commands open the store through open_store() below, never db::Store::open directly.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -12,6 +13,8 @@
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "db/store.h"
 
 namespace placekb::cli {
 
@@ -30,6 +33,17 @@ struct CommandSpec {
 };
 
 std::vector<CommandSpec>& registry();
+
+// How a command opens the store (SPEC section 11):
+//   Read    read-only: writes nothing, and works on a store this process may not write;
+//   Write   read-write, migrating an older schema;
+//   Create  read-write, creating the file when it is missing: only the commands that bring
+//           data in (ingest, import-csv, surface set, alias add).
+// Read and Write refuse a missing file (Error NotFound, naming it), so a mistyped path
+// never becomes a new empty store. A Write or Create on a store this process may not write
+// fails at once (Error Permission, naming the file). cli/open_store.cpp.
+enum class Access { Read, Write, Create };
+db::Store open_store(const std::string& path, Access access);
 
 struct Registrar {
   Registrar(std::string name, std::string help, Setup setup) {

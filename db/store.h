@@ -4,9 +4,11 @@
 // (SQLite's WAL mode lets many readers run beside one writer across connections).
 // REQUIRES: external synchronization when one Store is shared.
 //
-// Opening a store applies the pragmas every connection needs (WAL, busy_timeout,
-// foreign_keys) and brings the schema up to date through PRAGMA user_version
-// (see db/schema.cpp and docs/schema.md for the tables and their invariants).
+// Opening a store read-write applies the pragmas every connection needs (WAL,
+// busy_timeout, foreign_keys) and brings the schema up to date through PRAGMA
+// user_version (see db/schema.cpp and docs/schema.md for the tables and their
+// invariants). Opening it read-only writes nothing (SPEC section 11): no journal mode, no
+// migration; see OpenOptions.
 //
 // All SQL goes through Statement, which only binds parameters: no value is ever
 // spliced into SQL text.
@@ -86,10 +88,26 @@ class Statement {
   sqlite3* db_ = nullptr;
 };
 
+// How Store::open opens a file. Errors (placekb::Error, each naming the file):
+//   NotFound         the file does not exist (and create is false or read_only is true), or
+//                    the directory it would be created in does not;
+//   InvalidArgument  the path is a directory;
+//   Permission       a read-write open of a store this process may not write (read-only
+//                    file or directory), or a create in a read-only directory;
+//   InvalidInput     the file is no SQLite database;
+//   Database         anything else SQLite reports (damaged, locked past the busy timeout,
+//                    a schema newer than this build's, no placekb schema on a read-only
+//                    open).
 struct OpenOptions {
+  // Read-only: SQLite's mode=ro (plus immutable=1 only when there is no -wal file and the
+  // directory is not writable, so that a store in a read-only directory can be read at all).
+  // Nothing is written at open: no journal mode change, no migration; a store of an older
+  // schema version (kOldestReadableSchema or later) is read as it is.
   bool read_only = false;
   bool create = true;  // create the file when missing (ignored with read_only)
-  int busy_timeout_ms = 10000;
+  // How long a connection waits for another one's lock (writers wait for each other's
+  // transactions, a new store's schema creation included) before it fails.
+  int busy_timeout_ms = 60000;
   // PRAGMA mmap_size: bytes of the file read through a memory map instead of a pread per
   // page (0: SQLite's default). Long-lived readers (the Prolog layer) set it.
   int64_t mmap_bytes = 0;
@@ -150,11 +168,14 @@ class Store {
   // The raw connection, for code inside db/ (blob handles, transactions) and for tests.
   sqlite3* handle() const { return db_; }
 
-  // The schema version this build writes. Older stores are migrated on open.
+  // The schema version this build writes. Older stores are migrated on a read-write open.
   static int current_schema_version();
+  // The oldest schema version a read-only open reads (as it is, without migrating).
+  static constexpr int kOldestReadableSchema = 1;
 
  private:
-  void migrate();
+  void migrate(const OpenOptions& opts);
+  void check_readable(int version) const;  // throws unless a read-only open can read version
   void close();
   sqlite3* db_ = nullptr;
   std::string path_;
@@ -208,7 +229,8 @@ class ReadSnapshot {
 // A write transaction that nests. In autocommit mode it is BEGIN IMMEDIATE (so a writer
 // waits for the lock up front instead of failing half-way); inside a transaction it is a
 // SAVEPOINT, so that an inner scope commits into the outer transaction or rolls back only
-// its own writes. Rolls back what it wrote on destruction unless commit() ran.
+// its own writes. Rolls back what it wrote on destruction unless commit() ran. On a
+// read-only store it throws Error(Permission) naming the file.
 class Transaction {
  public:
   explicit Transaction(const Store& store);

@@ -81,11 +81,7 @@ foreign_t pl_ingest(term_t a0, int, control_t ctx) {
     if (opt.has(kReplace)) opts.replace = get_bool(opt[kReplace]);
     if (opt.has(kKeepGoing)) opts.keep_going = get_bool(opt[kKeepGoing]);
     const auto& conn = connection();
-    if (conn->store.read_only()) {
-      term_t culprit = PL_new_term_ref();
-      put_current_handle(culprit);
-      throw_permission_error("modify", "placekb_store", culprit);
-    }
+    require_writable(*conn);
     conn->unpin();
     opts.before_commit = [](const db::Store& s, int64_t id) {
       reasoner::extract_placements(s, id);
@@ -100,7 +96,7 @@ foreign_t pl_ingest(term_t a0, int, control_t ctx) {
 }  // namespace
 
 void install_ingest() {
-  register_predicates({{"$placekb_ingest", 3, pl_ingest, kDet}});
+  register_predicates({{"$placekb_ingest", 3, pl_ingest, kDet, "placekb_ingest", 2}});
 }
 
 }  // namespace placekb::pl

@@ -226,6 +226,7 @@ foreign_t pl_placekb_learn(term_t a0, int, control_t ctx) {
     }
     if (opt.has(kStorage)) o.storage_components = count(kStorage, 0);
     if (opt.has(kForce)) o.force = get_bool(opt[kForce]);
+    require_writable(*connection());
     // Episodes an older placekb ingested without placements get them first, as
     // `placekb learn` does (learner::learn reads placements only).
     reasoner::refresh_placements(current_store());

@@ -25,6 +25,10 @@ struct ForeignPredicate {
   size_t arity;
   foreign_t (*function)(term_t, int, control_t);
   int flags;
+  // For a helper behind a Prolog wrapper ('$placekb_ingest'/3 behind placekb_ingest/2):
+  // the wrapper, which its errors name (name_errors_as, pl_support.h).
+  const char* shown = nullptr;
+  size_t shown_arity = 0;
 };
 
 // Registers each predicate in module placekb.

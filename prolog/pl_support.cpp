@@ -32,7 +32,21 @@ CurrentPredicate::~CurrentPredicate() {
 
 namespace {
 
-// Module:Name/Arity of the running foreign predicate into t; t stays unbound outside one.
+// name_errors_as(): helper (name, arity) -> the (name, arity) its errors show. Filled at
+// registration, before any predicate runs; read-only afterwards.
+struct ShownName {
+  atom_t helper;
+  size_t helper_arity;
+  atom_t shown;
+  size_t shown_arity;
+};
+std::vector<ShownName>& shown_names() {
+  static std::vector<ShownName> v;
+  return v;
+}
+
+// Module:Name/Arity of the running foreign predicate (or of the predicate that wraps it)
+// into t; t stays unbound outside one.
 bool put_predicate_indicator(term_t t) {
   if (!tl_current) return true;
   predicate_t pred = PL_foreign_context_predicate(tl_current);
@@ -40,6 +54,13 @@ bool put_predicate_indicator(term_t t) {
   size_t arity = 0;
   module_t module = nullptr;
   if (!pred || !PL_predicate_info(pred, &name, &arity, &module)) return true;
+  for (const ShownName& n : shown_names()) {
+    if (n.helper == name && n.helper_arity == arity) {
+      name = n.shown;
+      arity = n.shown_arity;
+      break;
+    }
+  }
   static const functor_t f_colon = functor(":", 2), f_slash = functor("/", 2);
   return PL_unify_term(t, PL_FUNCTOR, f_colon, PL_ATOM, PL_module_name(module), PL_FUNCTOR, f_slash,
                        PL_ATOM, name, PL_INT64, static_cast<int64_t>(arity));
@@ -87,12 +108,14 @@ term_t atom_term(std::string_view s) {
 }
 
 // Formal(A, B) with atom A and term B; instantiation_error when B is unbound (SWI-Prolog
-// raises it for type and domain errors on unbound culprits).
-[[noreturn]] void raise_culprit_error(functor_t formal, const char* what, term_t culprit) {
+// raises it for type and domain errors on unbound culprits). message, when not empty,
+// goes into the context.
+[[noreturn]] void raise_culprit_error(functor_t formal, const char* what, term_t culprit,
+                                      std::string_view message = {}) {
   if (PL_is_variable(culprit)) throw_instantiation_error();
   term_t f = new_term();
   if (!PL_unify_term(f, PL_FUNCTOR, formal, PL_CHARS, what, PL_TERM, culprit)) throw Raised{};
-  raise_and_throw(f);
+  raise_and_throw(f, message.empty() ? std::nullopt : std::optional(message));
 }
 
 // The formal terms' functors.
@@ -110,6 +133,11 @@ const Formals& formals() {
 
 }  // namespace
 
+void name_errors_as(const char* helper, size_t helper_arity, const char* shown,
+                    size_t shown_arity) {
+  shown_names().push_back({atom(helper), helper_arity, atom(shown), shown_arity});
+}
+
 void require_bound(term_t t) {
   if (PL_is_variable(t)) throw_instantiation_error();
 }
@@ -125,8 +153,8 @@ void throw_type_error(const char* expected, term_t culprit) {
   raise_culprit_error(formals().type_error, expected, culprit);
 }
 
-void throw_domain_error(const char* domain, term_t culprit) {
-  raise_culprit_error(formals().domain_error, domain, culprit);
+void throw_domain_error(const char* domain, term_t culprit, std::string_view message) {
+  raise_culprit_error(formals().domain_error, domain, culprit, message);
 }
 
 void throw_existence_error(const char* type, term_t culprit, std::string_view message) {
@@ -140,12 +168,13 @@ void throw_existence_error(const char* type, std::string_view name) {
   throw_existence_error(type, atom_term(name));
 }
 
-void throw_permission_error(const char* action, const char* type, term_t culprit) {
+void throw_permission_error(const char* action, const char* type, term_t culprit,
+                            std::string_view message) {
   term_t f = new_term();
   if (!PL_unify_term(f, PL_FUNCTOR, formals().permission_error, PL_CHARS, action, PL_CHARS, type,
                      PL_TERM, culprit))
     throw Raised{};
-  raise_and_throw(f);
+  raise_and_throw(f, message.empty() ? std::nullopt : std::optional(message));
 }
 
 void throw_placekb_error(std::string_view message) {

@@ -13,8 +13,10 @@
 // then throw Raised, which guarded() turns into a plain FALSE with the exception pending.
 //
 // Error terms have one shape: error(Formal, context(placekb:Name/Arity, Message)), where
-// Name/Arity is the foreign predicate that raised it (guarded() records it) and Message
-// is a string, or unbound for the ISO errors that carry none. A type or domain error
+// Name/Arity is the predicate the user called (guarded() records the foreign predicate;
+// a helper behind a Prolog wrapper names the wrapper, see name_errors_as) and Message
+// is a string, or unbound for the ISO errors that carry none. prolog/placekb.pl prints
+// them (prolog:message//1). A type or domain error
 // whose culprit is unbound is an instantiation_error (SWI-Prolog's rule, kept here).
 // Exceptions that SWI-Prolog itself raises in a PL_* call (resource errors; see check())
 // keep SWI-Prolog's shape.
@@ -66,12 +68,15 @@ functor_t functor(const char* name, size_t arity);
 void require_bound(term_t t);
 [[noreturn]] void throw_instantiation_error();
 [[noreturn]] void throw_type_error(const char* expected, term_t culprit);
-[[noreturn]] void throw_domain_error(const char* domain, term_t culprit);
+// domain_error(Domain, Culprit), with message (when not empty) in the context.
+[[noreturn]] void throw_domain_error(const char* domain, term_t culprit,
+                                     std::string_view message = {});
 // existence_error(Type, Culprit), with message (when not empty) in the context.
 [[noreturn]] void throw_existence_error(const char* type, term_t culprit,
                                         std::string_view message = {});
 [[noreturn]] void throw_existence_error(const char* type, std::string_view name);
-[[noreturn]] void throw_permission_error(const char* action, const char* type, term_t culprit);
+[[noreturn]] void throw_permission_error(const char* action, const char* type, term_t culprit,
+                                         std::string_view message = {});
 // error(placekb_error(Msg), context(Predicate, Msg))
 [[noreturn]] void throw_placekb_error(std::string_view message);
 // Raises the Prolog exception for e (no throw); returns FALSE. The formal term by Kind:
@@ -177,6 +182,11 @@ bool unify_float_list(term_t t, std::span<const double> values);
 bool unify_floats(term_t t, functor_t f, std::initializer_list<double> values);
 
 // ---- the foreign boundary --------------------------------------------------------
+
+// The predicate that the errors of a foreign helper name: placekb.pl wraps some foreign
+// predicates ('$placekb_ingest'/3 behind placekb_ingest/2), and an error's context names
+// the predicate the user called, not the helper. Called at registration (pl_install.h).
+void name_errors_as(const char* helper, size_t helper_arity, const char* shown, size_t shown_arity);
 
 // The foreign predicate running on this thread (for the context of its errors); set by
 // guarded() for the duration of the call.

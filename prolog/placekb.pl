@@ -75,7 +75,8 @@ Conventions:
     they raise existence_error(placekb_store, current).
   - Errors are ISO-style: type_error/2, domain_error/2, existence_error/2,
     permission_error/3, or error(placekb_error(Message), _). The context is
-    context(placekb:Name/Arity, Message) of the foreign predicate that raised it.
+    context(placekb:Name/Arity, Message), Name/Arity the predicate called (e.g.
+    placekb_ingest/2). print_message/2 prints them as one line (prolog:message//1 below).
   - Options are lists of Name(Value) (or Name = Value), read by the foreign side the
     way library(option) reads them: the first occurrence of an option wins, options of
     other names are ignored. An element that is no option raises
@@ -156,16 +157,31 @@ Conventions:
 %!  placekb_open(+File) is det.
 %!  placekb_open(+File, +Options) is det.
 %
-%   Opens the store File (created and migrated when it is opened read-write) and makes
-%   it the current store. Options:
+%   Opens the store File and makes it the current store. File must exist unless
+%   create(true) is given: a mistyped name raises an error instead of making a new,
+%   empty store. Opened read-write, an older schema is migrated; opened read-only,
+%   nothing is written (SPEC §11). Options:
 %
 %     - read_only(+Bool)
-%       Open without write access (default `false`).
+%       Open without write access (default `false`). Works on a store this process may
+%       not write (a read-only file or directory); placekb_ingest/2 and placekb_learn/1
+%       then raise permission_error(modify, placekb_store, Handle).
+%     - create(+Bool)
+%       Create File when it does not exist (default `false`); ignored with
+%       read_only(true).
 %     - handle(-Handle)
 %       Unify Handle with the store's `placekb_store` blob, for placekb_use/1,
 %       placekb_close/1 and placekb_store_property/2.
 %
-%   `:memory:` is refused (domain_error): every thread has its own connection.
+%   Errors, each with a message naming File in the context:
+%     - existence_error(placekb_store, File): File does not exist (without create(true)),
+%       or its directory does not.
+%     - domain_error(placekb_store_file, File): File is a directory; `:memory:` is
+%       refused too, as every thread has its own connection.
+%     - permission_error(open, placekb_store, File): opened read-write, but this process
+%       may not write File or its directory (open it with read_only(true)).
+%     - placekb_error(Msg): File is no SQLite database, is damaged, or has a newer schema.
+%
 %   placekb_open/2 is foreign (store4pl.cpp).
 
 placekb_open(File) :-
@@ -318,7 +334,7 @@ placekb_ingest(PathOrList, Options) :-
     halt(2).
 
 cli_run(Db, GoalText, Max, Status) :-
-    placekb_open(Db),
+    cli_open(Db),
     term_string(Goal, GoalText, [variable_names(Bindings)]),
     nb_setval(placekb_cli_count, 0),
     forall(limited(Max, user:Goal),
@@ -328,6 +344,13 @@ cli_run(Db, GoalText, Max, Status) :-
     ->  format("false~n"), Status = 1
     ;   Status = 0
     ).
+
+% `placekb query` opens the store read-write, or read-only when this process may not
+% write it (a query only reads, mostly); a missing store is an error (SPEC §11).
+cli_open(Db) :-
+    catch(placekb_open(Db),
+          error(permission_error(open, placekb_store, _), _),
+          placekb_open(Db, [read_only(true)])).
 
 limited(0, Goal) :- !, call(Goal).
 limited(Max, Goal) :- limit(Max, Goal).
@@ -345,3 +368,65 @@ print_solution(Bindings) :-
     ).
 
 anonymous(Name = _) :- sub_atom(Name, 0, _, _, '_').
+
+
+                 /*******************************
+                 *           MESSAGES           *
+                 *******************************/
+
+:- multifile prolog:message//1.
+
+%   print_message/2 of placekb's errors: one line, naming the predicate called and
+%   what went wrong. Errors with a message in their context (every error raised from
+%   C++, each naming its file, type or key) print that message; the others get theirs
+%   here. ISO errors about argument types and domains keep SWI-Prolog's wording.
+
+prolog:message(error(Formal, context(Context, Msg))) -->
+    { placekb_context(Context, Prefix) },
+    placekb_message(Formal, Msg, Prefix).
+prolog:message(error(placekb_error(Msg), Context)) -->
+    { \+ placekb_context_of(Context) },
+    [ 'placekb: ~w'-[Msg] ].
+
+placekb_context_of(context(Context, _)) :-
+    placekb_context(Context, _).
+
+% The `Name/Arity: ' prefix of an error raised by a placekb predicate.
+placekb_context(placekb:Name/Arity, '~q/~w: '-[Name, Arity]) :-
+    atom(Name),
+    integer(Arity).
+
+placekb_message(placekb_error(Msg), _, Prefix) -->
+    !,
+    [ Prefix, '~w'-[Msg] ].
+placekb_message(Formal, Msg, Prefix) -->
+    { placekb_formal(Formal),
+      ( string(Msg) ; atom(Msg), Msg \== '' )
+    },
+    !,
+    [ Prefix, '~w'-[Msg] ].
+placekb_message(existence_error(placekb_store, current), _, Prefix) -->
+    !,
+    [ Prefix, 'no placekb store is open (placekb_open/1,2 opens one)' ].
+placekb_message(existence_error(placekb_store, Handle), _, Prefix) -->
+    !,
+    [ Prefix, 'the placekb store ~p is closed'-[Handle] ].
+placekb_message(existence_error(episode, Episode), _, Prefix) -->
+    !,
+    [ Prefix, 'no episode ~q in the current store'-[Episode] ].
+placekb_message(existence_error(actor, Actor), _, Prefix) -->
+    !,
+    [ Prefix, 'no actor ~q in that episode'-[Actor] ].
+placekb_message(domain_error(placekb_store_file, File), _, Prefix) -->
+    !,
+    [ Prefix, '~q cannot be a placekb store: give a file name (each thread opens \c
+               its own connection, so an in-memory database would be empty in the others)'-[File] ].
+placekb_message(permission_error(Action, placekb_store, Culprit), _, Prefix) -->
+    !,
+    [ Prefix, 'no permission to ~w the placekb store ~p'-[Action, Culprit] ].
+
+% The formal terms placekb raises with a message.
+placekb_formal(existence_error(_, _)).
+placekb_formal(domain_error(_, _)).
+placekb_formal(type_error(_, _)).
+placekb_formal(permission_error(_, _, _)).

@@ -9,6 +9,7 @@
 //   costmap4pl.cpp  placement_costmap/3, symbolic_location/3, costmap sampling and values
 // This file is the entry point that use_foreign_library(foreign(placekb4pl)) calls.
 #include "prolog/pl_install.h"
+#include "prolog/pl_support.h"
 
 namespace placekb::pl {
 
@@ -16,6 +17,7 @@ void register_predicates(std::initializer_list<ForeignPredicate> predicates) {
   for (const auto& p : predicates) {
     PL_register_foreign_in_module("placekb", p.name, static_cast<int>(p.arity),
                                   reinterpret_cast<pl_function_t>(p.function), p.flags);
+    if (p.shown) name_errors_as(p.name, p.arity, p.shown, p.shown_arity);
   }
 }
 

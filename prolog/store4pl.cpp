@@ -43,10 +43,10 @@ namespace placekb::pl {
 
 // ---- connections ------------------------------------------------------------------
 
-Connection::Connection(const std::string& path, bool read_only)
+Connection::Connection(const std::string& path, bool read_only, bool create)
     // Memory-mapped reads avoid a pread per page on the pose chunks' overflow pages.
     : store(db::Store::open(path, db::OpenOptions{.read_only = read_only,
-                                                  .create = !read_only,
+                                                  .create = create && !read_only,
                                                   .mmap_bytes = int64_t{256} << 20})),
       session(store),
       poses(store) {}
@@ -165,19 +165,44 @@ int64_t resident_set_bytes() {
 
 // ---- the predicates ---------------------------------------------------------------
 
-// placekb_open(+File, +Options): read_only(Bool), handle(-Handle).
+// The connection of placekb_open/2, its errors as terms about File (the term t):
+//   missing file (or directory to create it in) -> existence_error(placekb_store, File)
+//   a directory                                 -> domain_error(placekb_store_file, File)
+//   may not write it (read-write open)          -> permission_error(open, placekb_store, File)
+//   anything else (no SQLite file, damaged, a newer schema) -> placekb_error(Msg)
+// each with db::Store::open's message, which names the file, in the context.
+std::shared_ptr<Connection> open_connection(term_t t, const std::string& path, bool ro,
+                                            bool create) {
+  try {
+    return std::make_shared<Connection>(path, ro, create);
+  } catch (const Error& e) {
+    switch (e.kind()) {
+      case Error::Kind::NotFound:
+        throw_existence_error("placekb_store", t, e.what());
+      case Error::Kind::InvalidArgument:
+        throw_domain_error("placekb_store_file", t, e.what());
+      case Error::Kind::Permission:
+        throw_permission_error("open", "placekb_store", t, e.what());
+      default:
+        throw;
+    }
+  }
+}
+
+// placekb_open(+File, +Options): read_only(Bool), create(Bool), handle(-Handle).
 foreign_t pl_open(term_t a0, int, control_t ctx) {
   return guarded(ctx, [&] {
-    enum { kReadOnly, kHandle };
-    static const OptionNames names{"read_only", "handle"};
+    enum { kReadOnly, kCreate, kHandle };
+    static const OptionNames names{"read_only", "create", "handle"};
     const OptionValues opt = read_options(a0 + 1, names);
     std::string path = get_must_be_text(a0);
     bool ro = opt.has(kReadOnly) && get_bool(opt[kReadOnly]);
+    bool create = opt.has(kCreate) && get_bool(opt[kCreate]);
     if (path.empty() || path == ":memory:" || path.starts_with("file::memory:")) {
       throw_domain_error("placekb_store_file", a0);
     }
     // Open here first so that errors (missing file, newer schema) surface at open.
-    auto conn = std::make_shared<Connection>(path, ro);
+    auto conn = open_connection(a0, path, ro, create);
     auto* h = new StoreHandle;
     h->path = path;
     h->read_only = ro;
@@ -282,7 +307,8 @@ const std::shared_ptr<Connection>& connection() {
   }
   if (tl_conn.id != info->id || !tl_conn.conn) {
     tl_conn.conn.reset();
-    tl_conn.conn = std::make_shared<Connection>(info->path, info->read_only);
+    // Never creates: placekb_open/2 made the file, and one deleted since is an error.
+    tl_conn.conn = std::make_shared<Connection>(info->path, info->read_only, false);
     tl_conn.id = info->id;
   }
   tl_conn.conn->refresh();
@@ -298,6 +324,15 @@ std::shared_ptr<const db::Store> current_store_ptr() {
   return std::shared_ptr<const db::Store>(c, &c->store);
 }
 
+void require_writable(const Connection& conn) {
+  if (!conn.store.read_only()) return;
+  term_t culprit = PL_new_term_ref();
+  put_current_handle(culprit);
+  throw_permission_error(
+      "modify", "placekb_store", culprit,
+      "cannot write store '" + conn.store.path() + "': it is open with read_only(true)");
+}
+
 void put_current_handle(term_t t) {
   std::lock_guard lock(g_mutex);
   if (g_current && g_current->open && g_current_atom) PL_put_atom(t, g_current_atom);
@@ -310,8 +345,8 @@ void install_store() {
       {"placekb_close", 1, pl_close1, kDet},
       {"placekb_current", 1, pl_current, kDet},
       {"placekb_use", 1, pl_use, kDet},
-      {"$placekb_store_info", 4, pl_store_info, kDet},
-      {"$placekb_statistics", 5, pl_statistics, kDet},
+      {"$placekb_store_info", 4, pl_store_info, kDet, "placekb_store_property", 2},
+      {"$placekb_statistics", 5, pl_statistics, kDet, "placekb_statistics", 1},
   });
 }
 

@@ -29,7 +29,8 @@ namespace placekb::pl {
 struct Connection {
   static constexpr auto kPinRenewal = std::chrono::milliseconds(20);
 
-  Connection(const std::string& path, bool read_only);
+  // Opens path (db::Store::open's errors); create makes a missing file (not read-only).
+  Connection(const std::string& path, bool read_only, bool create);
   ~Connection();
   Connection(const Connection&) = delete;
   Connection& operator=(const Connection&) = delete;
@@ -54,6 +55,11 @@ const std::shared_ptr<Connection>& connection();
 // state that must not outlive the connection it reads).
 const db::Store& current_store();
 std::shared_ptr<const db::Store> current_store_ptr();
+
+// Before a write (placekb_ingest/2, placekb_learn/1): raises
+// permission_error(modify, placekb_store, Handle), with a message naming the file, when the
+// current store was opened read_only(true).
+void require_writable(const Connection& conn);
 
 // Puts the current store's `placekb_store` blob into t (t stays unbound when none is
 // open), e.g. as the culprit of a permission error.

@@ -209,6 +209,13 @@ size_t extract_placements(const db::Store& store, int64_t episode_id) {
 
 size_t refresh_placements(const db::Store& store) {
   const std::vector<int64_t> ids = db::episodes_without_placements(store);
+  if (!ids.empty() && store.read_only()) {
+    throw Error(Error::Kind::Permission,
+                fmt::format("store '{}' holds {} episode(s) whose placements are not extracted "
+                            "yet, and it is open read-only: run `placekb learn` on it once with "
+                            "write access",
+                            store.path(), ids.size()));
+  }
   for (int64_t id : ids) extract_placements(store, id);
   return ids.size();
 }

@@ -45,7 +45,7 @@ test(four_threads) :-
 test(threads_follow_current_store) :-
     temp_store(Other),
     placekb_current(H1),
-    placekb_open(Other, [handle(H2)]),
+    placekb_open(Other, [create(true), handle(H2)]),
     thread_create(( findall(E, ep_inst(E), L), L == [] ), T1, []),
     thread_join(T1, S1),
     assertion(S1 == true),

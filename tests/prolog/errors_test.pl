@@ -62,9 +62,11 @@ test(ingest_options_not_option, [throws(error(type_error(option, foo), _))]) :-
 
 % One error shape: error(Formal, context(placekb:Name/Arity, Message)); the errors that
 % carry a message (here a placekb::Error from db::Store::open) had context(_, Message).
+% A missing store is existence_error(placekb_store, File) (issue 15; it was
+% existence_error(placekb_object, Message) before).
 test(error_context_names_predicate) :-
     catch(placekb_open('/nonexistent/dir/x.db', [read_only(true)]), error(F, C), true),
-    assertion(F = existence_error(placekb_object, _)),
+    assertion(F == existence_error(placekb_store, '/nonexistent/dir/x.db')),
     C = context(PI, Msg),
     assertion(PI == placekb:placekb_open/2),
     assertion(string(Msg)),
@@ -122,7 +124,7 @@ test(choice_point_across_close, [cleanup(reopen)]) :-
 test(handle_switch) :-
     placekb_current(H1),
     temp_store(Other),
-    placekb_open(Other, [handle(H2)]),
+    placekb_open(Other, [create(true), handle(H2)]),
     assertion(\+ ep_inst(_)),        % the new, empty store
     placekb_use(H1),
     assertion(ep_inst(e1)),

@@ -16,7 +16,7 @@ setup :-
     shared_file_or_skip('robcog/u_0_EventData.owl', Owl),
     temp_store(Db),
     nb_setval(knowrob_test_db, Db),
-    placekb_open(Db),
+    placekb_open(Db, [create(true)]),
     placekb_ingest(Owl, []),
     rdf_load(Owl, [graph(u_0), format(xml), silent(true)]).
 

@@ -111,7 +111,7 @@ open_synthetic_store(Db, Name, NEvents, NSamples) :-
     temp_dir(Dir),
     write_synthetic_episode(Dir, Name, NEvents, NSamples),
     temp_store(Db),
-    placekb_open(Db),
+    placekb_open(Db, [create(true)]),
     placekb_ingest(Dir, []),
     delete_directory_and_contents(Dir).
 
