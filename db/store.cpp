@@ -19,9 +19,39 @@
 
 namespace placekb::db {
 
+namespace {
+
+// A failure of the store's file rather than of a statement (read-only, full, locked past
+// the busy timeout, an I/O error, damage): the message names the file, not the SQL, which
+// tells a user nothing (SPEC section 11). Empty for the other result codes.
+std::string file_error(sqlite3* db, int rc, const char* msg) {
+  const char* file = db ? sqlite3_db_filename(db, "main") : nullptr;
+  if (!file || !*file) return {};
+  switch (rc & 0xff) {
+    case SQLITE_READONLY:
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_PERM:
+      return fmt::format("cannot write store '{}': {}", file, msg);
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return fmt::format("store '{}' stayed locked by another process: {}", file, msg);
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+      return fmt::format("store '{}' is damaged: {}", file, msg);
+    default:
+      return {};
+  }
+}
+
+}  // namespace
+
 void check_sqlite(sqlite3* db, int rc, std::string_view what) {
   if (rc == SQLITE_OK || rc == SQLITE_ROW || rc == SQLITE_DONE) return;
   const char* msg = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+  if (std::string text = file_error(db, rc, msg); !text.empty()) {
+    throw Error(Error::Kind::Database, text);
+  }
   throw Error(Error::Kind::Database, fmt::format("sqlite: {}: {}", what, msg));
 }
 
@@ -202,11 +232,13 @@ std::optional<std::string> write_obstacle(const std::string& path) {
 }
 
 // The SQLite URI of a read-only open (SPEC section 11): mode=ro, so that nothing is
-// written, and immutable=1 only when there is no -wal file and none can be created (a
-// store in a directory this process may not write: without immutable SQLite could not
-// read it, as a WAL store needs a -shm file). With immutable SQLite takes no locks and
-// does not look for changes, so it is not used where a writer may come along: a writer
-// makes the -wal file, and in a directory we can write we let SQLite make the -shm.
+// written, and immutable=1 only when there is no -wal file (no writer is connected: a WAL
+// writer keeps one while it is) and this process may not write the file or its directory.
+// There, without immutable, SQLite either cannot read a WAL store at all (it needs a -shm
+// file, and cannot create one in a read-only directory) or leaves -wal and -shm files of
+// this user beside someone else's store, which its owner then may not write. With
+// immutable SQLite takes no locks and does not look for changes, so it is not used where
+// this process could be the one to write next (its own store), and never beside a -wal file.
 std::string read_only_uri(const std::string& path) {
   std::string uri = path.starts_with('/') ? "file://" : "file:";
   for (const char c : path) {
@@ -219,7 +251,7 @@ std::string read_only_uri(const std::string& path) {
   uri += "?mode=ro";
   struct stat st {};
   const bool wal = ::stat((path + "-wal").c_str(), &st) == 0;
-  if (!wal && !may_create_in(directory_of(path))) uri += "&immutable=1";
+  if (!wal && !(may_write(path) && may_create_in(directory_of(path)))) uri += "&immutable=1";
   return uri;
 }
 
@@ -418,6 +450,9 @@ void Store::exec(std::string_view sql) const {
   if (rc != SQLITE_OK) {
     std::string msg = err ? err : sqlite3_errstr(rc);
     sqlite3_free(err);
+    if (std::string text = file_error(db_, rc, msg.c_str()); !text.empty()) {
+      throw Error(Error::Kind::Database, text);
+    }
     throw Error(Error::Kind::Database, fmt::format("sqlite: {}", msg));
   }
 }

@@ -99,8 +99,9 @@ class Statement {
 //                    a schema newer than this build's, no placekb schema on a read-only
 //                    open).
 struct OpenOptions {
-  // Read-only: SQLite's mode=ro (plus immutable=1 only when there is no -wal file and the
-  // directory is not writable, so that a store in a read-only directory can be read at all).
+  // Read-only: SQLite's mode=ro (plus immutable=1 only when there is no -wal file and this
+  // process may not write the file or its directory: a store in a read-only directory can
+  // then be read at all, and no -wal or -shm file of ours appears beside another's store).
   // Nothing is written at open: no journal mode change, no migration; a store of an older
   // schema version (kOldestReadableSchema or later) is read as it is.
   bool read_only = false;
@@ -245,7 +246,9 @@ class Transaction {
   bool done_ = false;
 };
 
-// Throws placekb::Error(Database) with SQLite's message when rc is an error code.
+// Throws placekb::Error(Database) with SQLite's message when rc is an error code: naming
+// the store's file when the file failed (read-only, full, locked, I/O error, damaged),
+// else quoting what (the statement).
 void check_sqlite(sqlite3* db, int rc, std::string_view what);
 
 }  // namespace placekb::db
