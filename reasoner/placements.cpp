@@ -208,14 +208,10 @@ size_t extract_placements(const db::Store& store, int64_t episode_id) {
 }
 
 size_t refresh_placements(const db::Store& store) {
+  // A read-only store is read as it is (SPEC section 11); an episode without placements
+  // may hold none (no placing in it), so this is not worth an error.
+  if (store.read_only()) return 0;
   const std::vector<int64_t> ids = db::episodes_without_placements(store);
-  if (!ids.empty() && store.read_only()) {
-    throw Error(Error::Kind::Permission,
-                fmt::format("store '{}' holds {} episode(s) whose placements are not extracted "
-                            "yet, and it is open read-only: run `placekb learn` on it once with "
-                            "write access",
-                            store.path(), ids.size()));
-  }
   for (int64_t id : ids) extract_placements(store, id);
   return ids.size();
 }

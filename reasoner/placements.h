@@ -40,8 +40,8 @@ inline constexpr double kPlacingSlack = 1.0;  // s: a PlacingSomething may end t
 size_t extract_placements(const db::Store& store, int64_t episode_id);
 
 // Extracts for every episode that has no placement rows yet (call after ingest).
-// Returns how many episodes were processed. On a read-only store it does nothing when
-// nothing is missing, and throws Error(Permission) naming the store when something is.
+// Returns how many episodes were processed. On a read-only store it does nothing (returns
+// 0): the reading commands read the placements there are.
 size_t refresh_placements(const db::Store& store);
 
 }  // namespace placekb::reasoner
