@@ -35,6 +35,7 @@ const cli::Registrar reg{
       set->add_option("--sz", o->sz, "Thickness (m)");
       set->add_option("--yaw", o->yaw, "Rotation about z (rad)");
       auto* list = sub.add_subcommand("list", "Print the stored surfaces");
+      for (auto* c : {set, list}) c->fallthrough();  // `surface list --db F`, as alias does
       return [o, set, list](const cli::Context& ctx) {
         auto store =
             cli::open_store(ctx.db_path, set->parsed() ? cli::Access::Create : cli::Access::Read);
