@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "ingest/ingest.h"
 #include "reasoner/csv.h"
 #include "tests/fault_support.h"
 #include "tests/ingest_support.h"
@@ -205,6 +206,34 @@ TEST_CASE("a read-only open writes nothing and names the file when it cannot rea
   CHECK(fs::file_size(empty) == 0);
 }
 
+TEST_CASE("a write that the file refuses names the file, not the SQL", "[db][store]") {
+  TempDir dir("store_write_error");
+  const std::string db = dir.file("kb.db");
+  auto s = db::Store::open(db);
+  s.exec("PRAGMA query_only = 1");  // every write now fails with SQLITE_READONLY
+  try {
+    s.prepare("INSERT INTO type_aliases(alias, type) VALUES (?, ?)")
+        .bind(1, "mug")
+        .bind(2, "Cup")
+        .run();
+    FAIL("the write went through");
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    INFO(what);
+    CHECK(what.find("cannot write store '") != std::string::npos);
+    CHECK(what.find("kb.db': attempt to write a readonly database") != std::string::npos);
+    CHECK_FALSE(leaks_sql(what));
+  }
+  try {
+    s.exec("DELETE FROM type_aliases");
+    FAIL("the write went through");
+  } catch (const Error& e) {
+    INFO(e.what());
+    CHECK(std::string(e.what()).find("cannot write store '") != std::string::npos);
+    CHECK_FALSE(leaks_sql(e.what()));
+  }
+}
+
 // ---- a store this process may not write (item 6) ---------------------------------------
 
 namespace {
@@ -285,7 +314,7 @@ TEST_CASE("an unprivileged user reads a store in a read-only directory, writing 
         {"locate", "bowl"},
         {"sample", "spoon", "-n", "3"},
         {"evaluate", "--runs", "1"},
-        {"poses", "--limit", "5"},
+        {"poses"},
         {"alias", "list"},
         {"surface", "list"},
     };
@@ -297,6 +326,24 @@ TEST_CASE("an unprivileged user reads a store in a read-only directory, writing 
       INFO(fmt::format("nobody: placekb {}: exit {}: {}", fmt::join(c, " "), r.rc, r.out));
       CHECK(r.rc == 0);
       CHECK(r.out.find("readonly") == std::string::npos);
+    }
+    // A read-only file in a directory the user may write (as /tmp): read too, and no -wal
+    // or -shm file of the user's appears beside it (the owner could not write it after).
+    const std::string open_dir = dir.file("open");
+    fs::create_directories(open_dir);
+    fs::permissions(open_dir, fs::perms::all);
+    const std::string db2 = open_dir + "/kb.db";
+    fs::copy_file(db, db2);
+    fs::permissions(db2, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+    for (const auto& c : std::vector<std::vector<std::string>>{{"stats"}, {"placements"}}) {
+      std::vector<std::string> argv = {placekb};
+      argv.insert(argv.end(), c.begin(), c.end());
+      argv.insert(argv.end(), {"--db", db2});
+      const Result r = nobody(argv);
+      INFO(fmt::format("nobody: placekb {} (read-only file): exit {}: {}", fmt::join(c, " "), r.rc,
+                       r.out));
+      CHECK(r.rc == 0);
+      CHECK(store_files(db2) == std::vector<std::string>{db2});
     }
     // placekb query falls back to a read-only open.
     const Result q = nobody({"/usr/bin/env", "PLACEKB_SOURCE_DIR=" + bin.string(),
