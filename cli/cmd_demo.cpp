@@ -221,7 +221,7 @@ int run(const Options& o) {
              truth.episodes.size(), truth.samples, episodes.string(), sw.lap());
 
   // 2. Ingest: the files just written (not whatever else episodes/ holds).
-  auto store = db::Store::open(db.string());
+  auto store = cli::open_store(db.string(), cli::Access::Create);
   ingest::Options io;
   const auto rep = ingest::ingest_paths(store, episode_files, io);
   uint64_t events = 0, samples = 0;

@@ -26,7 +26,7 @@ const cli::Registrar reg{
                      "Replace the rows of the import NAME (as import-csv printed it) by FILE's")
           ->type_name("NAME");
       return [o](const cli::Context& ctx) {
-        auto store = placekb::db::Store::open(ctx.db_path);
+        auto store = cli::open_store(ctx.db_path, cli::Access::Create);
         reasoner::CsvImportOptions io;
         if (!o->replace.empty()) io.replace = o->replace;
         const auto r = reasoner::import_csv_file(store, o->file, io);

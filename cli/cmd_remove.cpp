@@ -91,7 +91,7 @@ const cli::Registrar reg{
       return [o](const cli::Context& ctx) {
         if (o->episodes.empty() && o->imports.empty())
           throw Error(Error::Kind::Usage, "give --episode E or --import NAME (see --help)");
-        auto store = placekb::db::Store::open(ctx.db_path);
+        auto store = placekb::cli::open_store(ctx.db_path, placekb::cli::Access::Write);
         std::vector<Removed> removed;
         {
           db::Transaction tx(store);  // all or nothing

@@ -68,7 +68,8 @@ const cli::Registrar reg{
       list->add_flag("--json", o->json, "Machine-readable output");
       for (auto* c : {set, list}) c->fallthrough();  // `surface list --db F`
       return [o, set, list](const cli::Context& ctx) {
-        auto store = db::Store::open(ctx.db_path);
+        auto store =
+            cli::open_store(ctx.db_path, set->parsed() ? cli::Access::Create : cli::Access::Read);
         if (set->parsed()) {
           std::optional<db::Surface> before;
           for (const auto& s : db::list_surfaces(store))

@@ -241,6 +241,7 @@ foreign_t pl_placekb_learn(term_t a0, int, control_t ctx) {
     if (opt.has(kStorage)) o.storage_components = count(kStorage, 0, kMaxK);
     if (opt.has(kForce)) o.force = get_bool(opt[kForce]);
     if (opt.has(kReplace)) o.replace = get_bool(opt[kReplace]);
+    require_writable(*connection());
     // Episodes an older placekb ingested without placements get them first, as
     // `placekb learn` does (learner::learn reads placements only).
     reasoner::refresh_placements(current_store());

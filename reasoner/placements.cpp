@@ -208,6 +208,9 @@ size_t extract_placements(const db::Store& store, int64_t episode_id) {
 }
 
 size_t refresh_placements(const db::Store& store) {
+  // A read-only store is read as it is (SPEC section 11); an episode without placements
+  // may hold none (no placing in it), so this is not worth an error.
+  if (store.read_only()) return 0;
   const std::vector<int64_t> ids = db::episodes_without_placements(store);
   for (int64_t id : ids) extract_placements(store, id);
   return ids.size();
