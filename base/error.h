@@ -4,6 +4,7 @@
 // (InvalidInput -> 1, Usage -> 2), and the Prolog foreign layer maps them to ISO error
 // terms (NotFound -> existence_error, InvalidArgument -> domain_error, TypeMismatch ->
 // type_error, Permission -> permission_error, everything else -> placekb_error(Msg)).
+// Interrupted (SIGINT, SIGTERM) leaves the CLI with 128 + the signal (cli/interrupt.cpp).
 #pragma once
 
 #include <stdexcept>
@@ -22,6 +23,7 @@ class Error : public std::runtime_error {
     Permission,       // write to a read-only store, use of a closed handle
     Database,         // SQLite failure (disk full, corrupt, locked past busy_timeout)
     Usage,            // bad command line
+    Interrupted,      // SIGINT/SIGTERM asked the process to stop (base/interrupt.h)
     Internal,
   };
 

@@ -2,10 +2,15 @@
 //  [--keep-going] [--jobs N]`: RobCoG episodes into the store (SPEC §1, §2).
 //
 // stdout: one line per episode (added / replaced / unchanged / failed) and per skipped
-// file. stderr: progress when it is a terminal, and the error. Exit 1 when an episode
-// failed (with --keep-going the good ones are in the store; without it the store is left
-// as it was).
+// file, each printed (and flushed) as it happens. stderr: progress (a line rewritten in
+// place on a terminal, a plain line every 5 s otherwise), the errors, and "no RobCoG logs
+// found in PATH" for a path that held none. Exit 1 when an episode failed (with
+// --keep-going the good ones are in the store; without it the store is left as it was) or
+// when no path held a RobCoG log; 130/143 when SIGINT/SIGTERM stopped it (cli/interrupt.h).
 #include <fmt/format.h>
+
+#include <cstdio>
+#include <cstdlib>
 
 #include "cli/command.h"
 #include "db/store.h"
@@ -44,35 +49,43 @@ const placekb::cli::Registrar reg{
       return [args](const placekb::cli::Context& ctx) {
         auto store = placekb::db::Store::open(ctx.db_path);
         placekb::ingest::Options opts = args->opts;
-        opts.progress = ctx.stderr_is_tty;
+        opts.progress = ctx.stderr_is_tty ? placekb::ingest::Options::Progress::Terminal
+                                          : placekb::ingest::Options::Progress::Lines;
+        if (const char* sec = std::getenv("PLACEKB_PROGRESS_SECONDS"))  // docs/ingest.md
+          opts.progress_seconds = std::strtod(sec, nullptr);
         // Placements are derived from episodes: extract each one's inside its own
         // transaction, so `placements` and `learn` see them and a kill loses neither.
         opts.before_commit = [](const placekb::db::Store& s, int64_t id) {
           placekb::reasoner::extract_placements(s, id);
         };
-        auto report = placekb::ingest::ingest_paths(store, args->paths, opts);
-        for (const auto& s : report.skipped) fmt::print("skipped {}\n", s);
-        int failed = 0;
-        uint64_t samples = 0;
-        for (const auto& e : report.episodes) {
+        // Each line as it happens, flushed, so that a piped log follows the run.
+        opts.on_skipped = [](const std::string& s) {
+          fmt::print("skipped {}\n", s);
+          std::fflush(stdout);
+        };
+        opts.on_episode = [](const EpisodeResult& e) {
           switch (e.status) {
             case EpisodeResult::Status::Added:
             case EpisodeResult::Status::Replaced:
               fmt::print("{} {}: {} entities, {} events, {} pose samples\n",
                          e.status == EpisodeResult::Status::Added ? "added" : "replaced", e.name,
                          e.entities, e.events, e.samples);
-              samples += e.samples;
               break;
             case EpisodeResult::Status::Unchanged:
               fmt::print("unchanged {}\n", e.name);
               break;
             case EpisodeResult::Status::Failed:
-              ++failed;
               fmt::print("failed {}\n", e.name);
+              std::fflush(stdout);
               fmt::print(stderr, "placekb ingest: {}\n", e.error);
               break;
           }
-        }
+          std::fflush(stdout);
+        };
+        auto report = placekb::ingest::ingest_paths(store, args->paths, opts);
+        int failed = 0;
+        for (const auto& e : report.episodes) failed += e.status == EpisodeResult::Status::Failed;
+        for (const auto& m : report.no_logs) fmt::print(stderr, "placekb ingest: {}\n", m);
         // Episodes that an older placekb ingested without placements get them now.
         try {
           placekb::reasoner::refresh_placements(store);
@@ -85,7 +98,7 @@ const placekb::cli::Registrar reg{
                      report.episodes.size() - failed);
           return 1;
         }
-        return 0;
+        return report.episodes.empty() ? 1 : 0;  // nothing to ingest: say so in the exit code
       };
     }};
 

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "cli/interrupt.h"
+
 namespace placekb::cli {
 
 struct Context {

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   for (auto& [sub, run] : runners) {
     if (!sub->parsed()) continue;
     try {
-      return run(ctx);
+      return cli::run_interruptible(sub->get_name(), run, ctx);
     } catch (const Error& e) {
       fmt::print(stderr, "placekb {}: {}\n", sub->get_name(), e.what());
       return e.kind() == Error::Kind::Usage ? 2 : 1;

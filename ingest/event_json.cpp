@@ -4,6 +4,7 @@
 #include <simdjson.h>
 
 #include <cmath>
+#include <optional>
 #include <unordered_map>
 
 #include "base/error.h"
@@ -30,11 +31,54 @@ const char* type_name(od::json_type t) {
   return "something else";
 }
 
+// The first string-level error in bytes, found the way simdjson's first stage sees strings
+// (a '"' not escaped by an odd run of backslashes opens or closes one), because that stage
+// reports UNCLOSED_STRING and UNESCAPED_CHARS without a position.
+struct StringError {
+  size_t at = 0;        // the byte the message names
+  std::string message;  // what is wrong there
+};
+
+std::optional<StringError> find_string_error(std::string_view b) {
+  bool in = false, escaped = false;
+  size_t open = 0;
+  for (size_t i = 0; i < b.size(); ++i) {
+    const auto c = static_cast<unsigned char>(b[i]);
+    if (!in) {
+      if (c == '"') in = true, open = i;
+      continue;
+    }
+    if (escaped) {
+      escaped = false;
+    } else if (c == '\\') {
+      escaped = true;
+    } else if (c == '"') {
+      in = false;
+    } else if (c == '\n' || c == '\r') {
+      // Most likely its closing quote is missing: name where the string starts.
+      return StringError{open, "invalid JSON: the string that starts here is not closed before "
+                               "the end of its line (expected a closing '\"')"};
+    } else if (c < 0x20) {
+      return StringError{i, fmt::format("invalid JSON: an unescaped control character (U+{:04X}) "
+                                        "in a string (expected it escaped, e.g. \\t or \\u{:04x})",
+                                        c, c)};
+    }
+  }
+  if (in) {
+    return StringError{open, "invalid JSON: the string that starts here is never closed (expected "
+                             "a closing '\"'; a quote missing earlier can also cause this)"};
+  }
+  return std::nullopt;
+}
+
 // Reads values and turns every failure into "path: byte N: expected ...".
 class Reader {
  public:
   Reader(const std::string& path, const simdjson::padded_string& buf)
       : path_(path), base_(buf.data()), size_(buf.size()) {}
+
+  // The document being read: syntax errors take their position from its iterator.
+  void attach(od::document* doc) { doc_ = doc; }
 
   [[noreturn]] void fail_at(size_t off, std::string_view what) const {
     throw Error(Error::Kind::InvalidInput, fmt::format("{}: byte {}: {}", path_, off, what));
@@ -116,20 +160,39 @@ class Reader {
     }
   }
 
+  // A syntax error, at simdjson's position for it: the token the iterator stopped at (a
+  // missing comma, a stray bracket), the end of the file for a truncated document, the
+  // string's own bytes for errors of the first stage. near is the enclosing value, for
+  // errors that have no position of their own.
   [[noreturn]] void syntax(simdjson::error_code e, size_t near) const {
-    if (e == simdjson::INCOMPLETE_ARRAY_OR_OBJECT || e == simdjson::TAPE_ERROR) {
-      fail_at(near, fmt::format("invalid or truncated JSON: expected a complete value ({})",
-                                simdjson::error_message(e)));
+    if (e == simdjson::INCOMPLETE_ARRAY_OR_OBJECT) {
+      fail_at(size_, "truncated JSON: the file ends inside an object or array (expected the "
+                     "rest of the document)");
     }
-    fail_at(near, fmt::format("invalid JSON ({})", simdjson::error_message(e)));
+    if (e == simdjson::UNCLOSED_STRING || e == simdjson::UNESCAPED_CHARS) {
+      if (auto se = find_string_error({base_, size_})) fail_at(se->at, se->message);
+    }
+    fail_at(position(near), fmt::format("invalid JSON ({})", simdjson::error_message(e)));
   }
 
   size_t size() const { return size_; }
 
  private:
+  // The iterator's current token, the end of the file when it is past the last one, near
+  // when there is no document yet.
+  size_t position(size_t near) const {
+    if (!doc_) return near;
+    const char* p = nullptr;
+    auto e = doc_->current_location().get(p);
+    if (e == simdjson::OUT_OF_BOUNDS) return size_;
+    if (e || p < base_ || p > base_ + size_) return near;
+    return static_cast<size_t>(p - base_);
+  }
+
   const std::string& path_;
   const char* base_;
   size_t size_;
+  od::document* doc_ = nullptr;
 };
 
 struct Located {
@@ -195,6 +258,7 @@ JsonLogResult parse_event_json(const std::string& path, std::string_view bytes,
     od::parser parser;
     od::document doc;
     if (auto e = parser.iterate(buf).get(doc)) r.syntax(e, 0);
+    r.attach(&doc);
     od::object top;
     if (auto e = doc.get_object().get(top)) {
       if (e == simdjson::INCORRECT_TYPE) r.fail_at(0, "expected a JSON object at the top level");

@@ -55,14 +55,19 @@ Classified classify(const fs::path& p) {
 
 Discovery discover(const std::vector<std::string>& paths) {
   std::set<std::string> files;  // canonical paths, for de-duplication
-  std::vector<fs::path> ordered;
-  auto add = [&](const fs::path& p) {
+  std::vector<std::pair<fs::path, size_t>> ordered;  // file, argument index
+  Discovery out;
+  out.args.resize(paths.size());
+  auto add = [&](const fs::path& p, size_t arg) {
+    ++out.args[arg].files;
+    if (p.extension() == ".csv") ++out.args[arg].csv;
     std::error_code ec;
     auto canon = fs::weakly_canonical(p, ec).string();
     if (ec) canon = p.string();
-    if (files.insert(canon).second) ordered.push_back(p);
+    if (files.insert(canon).second) ordered.emplace_back(p, arg);
   };
-  for (const auto& arg : paths) {
+  for (size_t a = 0; a < paths.size(); ++a) {
+    const std::string& arg = paths[a];
     fs::path p(arg);
     std::error_code ec;
     auto st = fs::status(p, ec);
@@ -70,35 +75,39 @@ Discovery discover(const std::vector<std::string>& paths) {
       throw Error(Error::Kind::InvalidInput, fmt::format("{}: no such file or directory", arg));
     }
     if (fs::is_directory(st)) {
+      out.args[a].directory = true;
       for (auto it = fs::recursive_directory_iterator(
                p, fs::directory_options::skip_permission_denied, ec);
            it != fs::recursive_directory_iterator(); it.increment(ec)) {
         if (ec) break;
-        if (it->is_regular_file(ec)) add(it->path());
+        if (it->is_regular_file(ec)) add(it->path(), a);
       }
       if (ec) {
         throw Error(Error::Kind::InvalidInput, fmt::format("{}: {}", arg, ec.message()));
       }
     } else {
-      add(p);
+      add(p, a);
     }
   }
 
-  Discovery out;
   // (directory, id) -> candidate; lone JSONs only count where no named log has the id.
   std::map<std::pair<std::string, std::string>, Candidate> events;
   std::map<std::pair<std::string, std::string>, std::string> raws;
   std::map<std::pair<std::string, std::string>, std::string> lones;
-  for (const auto& p : ordered) {
+  std::map<std::pair<std::string, std::string>, size_t> lone_args;
+  for (const auto& [p, arg] : ordered) {
     Classified c = classify(p);
     std::string dir = p.parent_path().string();
     auto key = std::make_pair(dir, c.id);
     switch (c.role) {
       case Role::Other:
-        out.skipped.push_back(fmt::format("{}: not a RobCoG log", p.string()));
+        out.skipped.push_back(
+            fmt::format("{}: not a RobCoG log{}", p.string(),
+                        p.extension() == ".csv" ? " (a CSV file: `placekb import-csv` reads those)"
+                                                : ""));
         break;
       case Role::Event: {
-        auto [it, fresh] = events.try_emplace(key, Candidate{c.id, p.string(), c.format, {}});
+        auto [it, fresh] = events.try_emplace(key, Candidate{c.id, p.string(), c.format, {}, arg});
         if (!fresh) {
           throw Error(Error::Kind::Conflict,
                       fmt::format("{}: two event logs for episode id '{}': {} and {}", dir, c.id,
@@ -117,6 +126,7 @@ Discovery discover(const std::vector<std::string>& paths) {
       }
       case Role::Lone:
         lones.emplace(key, p.string());
+        lone_args.emplace(key, arg);
         break;
     }
   }
@@ -126,7 +136,7 @@ Discovery discover(const std::vector<std::string>& paths) {
           "{}: not a RobCoG log (episode id '{}' has a named event log)", path, key.second));
       continue;
     }
-    events.emplace(key, Candidate{key.second, path, LogFormat::LoneJson, {}});
+    events.emplace(key, Candidate{key.second, path, LogFormat::LoneJson, {}, lone_args.at(key)});
   }
   for (auto& [key, path] : raws) {
     auto it = events.find(key);

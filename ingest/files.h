@@ -22,11 +22,20 @@ struct Candidate {
   std::string event_path;
   LogFormat format = LogFormat::Json;
   std::string raw_path;  // empty when there is none
+  size_t arg = 0;        // the index of the path argument the event log was found under
+};
+
+// What one path argument held, for "no RobCoG logs found in PATH".
+struct ArgFiles {
+  bool directory = false;
+  size_t files = 0;  // regular files (the argument itself, for a file)
+  size_t csv = 0;    // of them *.csv: placement tables, which `placekb import-csv` reads
 };
 
 struct Discovery {
   std::vector<Candidate> candidates;  // sorted by (directory, id): a stable write order
   std::vector<std::string> skipped;   // "path: reason", once per file
+  std::vector<ArgFiles> args;         // one per path argument, in order
 };
 
 // Walks files and directories (recursively, following no symlinked directories twice).

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "base/error.h"
+#include "base/interrupt.h"
 #include "ingest/event_json.h"
 #include "ingest/event_owl.h"
 #include "ingest/files.h"
@@ -104,30 +105,147 @@ RawDataOptions raw_options(const Options& opts) {
   return r;
 }
 
-// Progress lines on stderr ("\r" rewrites), at most a few per second.
+// What the call has done so far: the true counts for the progress display and for the
+// message of an interrupted call.
+struct Tally {
+  size_t total = 0;      // candidates found
+  size_t index = 0;      // the candidate being worked on
+  std::string name;      // its episode name (the file id until it is parsed)
+  bool writing = false;  // between Writer::begin and the end of finish
+  size_t written = 0, unchanged = 0, failed = 0;  // outcomes so far
+  uint64_t events = 0, samples = 0;               // of the episodes written
+  uint64_t cur_events = 0, cur_samples = 0;       // of the episode being written
+  size_t done() const { return written + unchanged + failed; }
+};
+
+// Progress on stderr (Options::progress): one line rewritten in place on a terminal, or a
+// plain line every few seconds for a log.
 class Progress {
  public:
-  Progress(bool on, size_t total) : on_(on), total_(total) {}
-  ~Progress() {
-    if (on_ && shown_) std::fputs("\n", stderr);
-  }
-  void update(size_t i, const std::string& name, uint64_t samples, bool force = false) {
-    if (!on_) return;
-    auto now = Clock::now();
-    if (!force && now - last_ < std::chrono::milliseconds(250)) return;
-    last_ = now;
-    shown_ = true;
-    std::fprintf(stderr, "\r\033[K[%zu/%zu] %s: %llu pose samples", i + 1, total_, name.c_str(),
-                 static_cast<unsigned long long>(samples));
+  Progress(const Options& o, const Tally& t)
+      : mode_(o.progress),
+        interval_(o.progress_seconds > 0                         ? o.progress_seconds
+                  : o.progress == Options::Progress::Terminal ? 0.25
+                                                                : 5.0),
+        tally_(t),
+        start_(Clock::now()),
+        last_(start_) {}
+  ~Progress() { clear(); }
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+
+  // force: redraw the terminal line now (a new episode); lines keep their period.
+  void update(bool force = false) {
+    if (mode_ == Options::Progress::Off) return;
+    const auto now = Clock::now();
+    const bool due = now - last_ >= std::chrono::duration<double>(interval_);
+    if (mode_ == Options::Progress::Terminal) {
+      if (!force && !due) return;
+      last_ = now;
+      shown_ = true;
+      std::fprintf(stderr, "\r\033[K%s", text(now).c_str());
+    } else {
+      if (!due) return;
+      last_ = now;
+      std::fprintf(stderr, "placekb ingest: %s\n", text(now).c_str());
+    }
     std::fflush(stderr);
+  }
+  // Takes the terminal line away, before a line goes to stdout or the call ends.
+  void clear() {
+    if (!shown_) return;
+    std::fputs("\r\033[K", stderr);
+    std::fflush(stderr);
+    shown_ = false;
   }
 
  private:
-  bool on_;
-  size_t total_;
+  std::string text(Clock::time_point now) const {
+    const Tally& t = tally_;
+    const uint64_t events = t.events + (t.writing ? t.cur_events : 0);
+    const uint64_t samples = t.samples + (t.writing ? t.cur_samples : 0);
+    return fmt::format("{} of {} episodes done, {} events, {} pose samples so far; {} '{}' ({:.0f} s)",
+                       t.done(), t.total, events, samples, t.writing ? "writing" : "reading",
+                       t.name, std::chrono::duration<double>(now - start_).count());
+  }
+  Options::Progress mode_;
+  double interval_;
+  const Tally& tally_;
+  Clock::time_point start_, last_;
   bool shown_ = false;
-  Clock::time_point last_{};
 };
+
+// One call's shared state: where outcomes go (the report, the caller's callbacks, the
+// tally) and the progress display.
+struct Run {
+  Run(Writer& w, const Options& o, Report& r, size_t candidates, size_t args)
+      : writer(w), opts(o), report(r), progress(o, tally), found(args, false) {
+    tally.total = candidates;
+  }
+  Writer& writer;
+  const Options& opts;
+  Report& report;
+  Tally tally;
+  Progress progress;
+  std::vector<bool> found;  // per path argument: an episode (or a failed one) came from it
+
+  void skipped(std::string line) {
+    if (opts.on_skipped) {
+      progress.clear();
+      opts.on_skipped(line);
+    }
+    report.skipped.push_back(std::move(line));
+  }
+  void outcome(const EpisodeResult& r) {
+    Tally& t = tally;
+    switch (r.status) {
+      case EpisodeResult::Status::Added:
+      case EpisodeResult::Status::Replaced:
+        ++t.written;
+        t.events += r.events;
+        t.samples += r.samples;
+        break;
+      case EpisodeResult::Status::Unchanged:
+        ++t.unchanged;
+        break;
+      case EpisodeResult::Status::Failed:
+        ++t.failed;
+        break;
+    }
+    t.writing = false;
+    t.cur_events = t.cur_samples = 0;
+    report.episodes.push_back(r);
+    if (opts.on_episode) {
+      progress.clear();
+      opts.on_episode(r);
+    }
+  }
+};
+
+// The message of an interrupted call: where it stopped, what was rolled back, what landed.
+std::string interrupted_message(const Tally& t, bool keep_going) {
+  const std::string sig = signal_name(interrupt_signal());
+  std::string where;
+  if (t.writing) {
+    where = fmt::format("while writing episode '{}' ({} of {})", t.name, t.index + 1, t.total);
+  } else if (t.index < t.total) {
+    where = fmt::format("before episode {} of {} ('{}')", t.index + 1, t.total, t.name);
+  } else {
+    where = "before its first episode";
+  }
+  if (keep_going) {
+    return fmt::format(
+        "interrupted by {} {}{}; {} episode(s) landed, {} unchanged, {} failed, {} not "
+        "ingested (run the same command again for them)",
+        sig, where, t.writing ? ", which was rolled back" : "", t.written, t.unchanged, t.failed,
+        t.total - t.done());
+  }
+  return fmt::format(
+      "interrupted by {} {}: rolled back the whole run, as without --keep-going an ingest is "
+      "one transaction; none of its episodes landed ({} reported as written are not in the "
+      "store, which is as it was)",
+      sig, where, t.written);
+}
 
 EpisodeResult failed(const std::string& name, const std::exception& e) {
   EpisodeResult r;
@@ -153,51 +271,61 @@ struct PoseSource {
 // The flow of one candidate, the same for one thread and for N: parse (or take the parsed
 // result, rethrowing its error), skip what is no log, begin the episode (unchanged content
 // ends there), write its pose batches, finish. A failed episode is rolled back and either
-// thrown or, with keep_going, reported.
-void write_episode(size_t i, const Candidate& c, const std::function<Parsed&()>& parse,
-                   const PoseSource& poses, Writer& writer, const Options& opts, Report& report,
-                   Progress& progress) {
-  std::string name = c.id;
+// thrown or, with keep_going, reported. An interrupt (checked before the episode, before
+// each pose batch and before it commits) is always thrown.
+void write_episode(Run& run, size_t i, const Candidate& c, const std::function<Parsed&()>& parse,
+                   const PoseSource& poses) {
+  Tally& t = run.tally;
+  t.index = i;
+  t.name = c.id;
+  t.writing = false;
+  Writer& writer = run.writer;
   try {
+    check_interrupt();
     Parsed& p = parse();
     if (p.skip) {
-      report.skipped.push_back(fmt::format("{}: {}", c.event_path, p.skip_reason));
-      if (!c.raw_path.empty()) {
-        report.skipped.push_back(fmt::format("{}: its event log was skipped", c.raw_path));
-      }
+      run.skipped(fmt::format("{}: {}", c.event_path, p.skip_reason));
+      if (!c.raw_path.empty()) run.skipped(fmt::format("{}: its event log was skipped", c.raw_path));
       return;
     }
-    name = p.ep.name;
-    progress.update(i, name, 0, true);
+    run.found[c.arg] = true;
+    t.name = p.ep.name;
+    run.progress.update(true);
     auto status = writer.begin(p.ep, p.src, [&] { return hash_file(c.raw_path); });
     if (status == EpisodeResult::Status::Unchanged) {
       poses.cancel();
       EpisodeResult r;
-      r.name = name;
+      r.name = t.name;
       r.status = status;
-      report.episodes.push_back(r);
+      run.outcome(r);
       return;
     }
+    t.writing = true;
+    t.cur_events = p.ep.events.size();
+    t.cur_samples = 0;
     std::optional<uint64_t> raw_hash;
     if (!c.raw_path.empty()) {
-      raw_hash = poses.stream([&](PoseBatch& b, uint64_t seen) {
+      raw_hash = poses.stream([&](PoseBatch& b, uint64_t) {
+        check_interrupt();
+        t.cur_samples += b.samples.size();
         writer.add(b);
-        progress.update(i, name, seen);
+        run.progress.update();
       });
     }
-    report.episodes.push_back(writer.finish(raw_hash));
+    check_interrupt();
+    run.outcome(writer.finish(raw_hash));
   } catch (const Error& e) {
     poses.cancel();
     writer.abort();
-    if (!opts.keep_going) throw;
-    report.episodes.push_back(failed(name, e));
+    if (!run.opts.keep_going || interrupted()) throw;
+    run.found[c.arg] = true;  // a bad log is still a log
+    run.outcome(failed(t.name, e));
   }
 }
 
 // ---- one thread ------------------------------------------------------------------------
-void run_inline(const std::vector<Candidate>& cands, Writer& writer, const Options& opts,
-                Report& report) {
-  Progress progress(opts.progress, cands.size());
+void run_inline(const std::vector<Candidate>& cands, Run& run) {
+  const Options& opts = run.opts;
   for (size_t i = 0; i < cands.size(); ++i) {
     const Candidate& c = cands[i];
     Parsed p;
@@ -210,13 +338,12 @@ void run_inline(const std::vector<Candidate>& cands, Writer& writer, const Optio
                        return reader.content_hash();
                      },
                      [] {}};
-    write_episode(
-        i, c,
-        [&]() -> Parsed& {
-          p = parse_candidate(c, opts);
-          return p;
-        },
-        poses, writer, opts, report, progress);
+    write_episode(run, i, c,
+                  [&]() -> Parsed& {
+                    p = parse_candidate(c, opts);
+                    return p;
+                  },
+                  poses);
   }
 }
 
@@ -236,8 +363,8 @@ struct Job {
 
 constexpr size_t kQueueBatches = 4;  // bounded: at most this many batches wait per episode
 
-void run_parallel(const std::vector<Candidate>& cands, Writer& writer, const Options& opts,
-                  Report& report) {
+void run_parallel(const std::vector<Candidate>& cands, Run& run) {
+  const Options& opts = run.opts;
   std::vector<Job> jobs(cands.size());
   std::mutex mu;
   std::condition_variable cv;
@@ -315,7 +442,6 @@ void run_parallel(const std::vector<Candidate>& cands, Writer& writer, const Opt
     threads.clear();
   };
 
-  Progress progress(opts.progress, cands.size());
   try {
     for (size_t i = 0; i < jobs.size(); ++i) {
       Job& j = jobs[i];
@@ -349,13 +475,12 @@ void run_parallel(const std::vector<Candidate>& cands, Writer& writer, const Opt
                          return j.raw_hash;
                        },
                        [&] { go(Job::Go::Cancel); }};
-      write_episode(
-          i, c,
-          [&]() -> Parsed& {
-            if (j.state == Job::State::Failed) std::rethrow_exception(j.error);
-            return j.parsed;
-          },
-          poses, writer, opts, report, progress);
+      write_episode(run, i, c,
+                    [&]() -> Parsed& {
+                      if (j.state == Job::State::Failed) std::rethrow_exception(j.error);
+                      return j.parsed;
+                    },
+                    poses);
       std::lock_guard lock(mu);
       j.parsed = Parsed{};  // free the episode's memory
       j.queue.clear();
@@ -374,22 +499,51 @@ Report ingest_paths(const db::Store& store, const std::vector<std::string>& path
   if (store.read_only()) {
     throw Error(Error::Kind::Permission, fmt::format("{}: the store is read-only", store.path()));
   }
-  Discovery found = discover(paths);
+  Discovery disc = discover(paths);
   Report report;
-  report.skipped = std::move(found.skipped);
   // Without keep_going the whole call is one transaction: a bad episode leaves the store
   // exactly as it was. With keep_going every episode commits on its own.
   std::optional<db::Transaction> all;
   if (!opts.keep_going) all.emplace(store);
-  {
-    Writer writer(store, opts, /*per_episode_txn=*/opts.keep_going);
+  std::optional<Writer> writer;
+  writer.emplace(store, opts, /*per_episode_txn=*/opts.keep_going);
+  Run run(*writer, opts, report, disc.candidates.size(), paths.size());
+  for (auto& line : disc.skipped) run.skipped(std::move(line));
+  try {
     if (opts.jobs <= 1) {
-      run_inline(found.candidates, writer, opts, report);
+      run_inline(disc.candidates, run);
     } else {
-      run_parallel(found.candidates, writer, opts, report);
+      run_parallel(disc.candidates, run);
     }
+  } catch (const std::exception&) {
+    if (!interrupted()) throw;
+    run.progress.clear();
+    writer.reset();
+    all.reset();  // roll back before saying so
+    throw Error(Error::Kind::Interrupted, interrupted_message(run.tally, opts.keep_going));
   }
+  writer.reset();
   if (all) all->commit();
+  run.progress.clear();
+  for (size_t a = 0; a < paths.size(); ++a) {
+    if (run.found[a]) continue;
+    const ArgFiles& f = disc.args[a];
+    std::string why;
+    if (!f.directory && f.csv) {
+      why = fmt::format(": it is a CSV file; placement CSVs are imported with `placekb import-csv {}`",
+                        paths[a]);
+    } else if (f.directory && f.files == 0) {
+      why = " (the directory is empty)";
+    } else {
+      why = " (expected EventData_<id>.json or .owl, <id>_EventData.owl, or a JSON file with "
+            "\"format\": \"robcog-events/1\")";
+      if (f.csv) {
+        why += fmt::format("; its {} CSV file(s) are imported with `placekb import-csv FILE`",
+                           f.csv);
+      }
+    }
+    report.no_logs.push_back(fmt::format("no RobCoG logs found in {}{}", paths[a], why));
+  }
   return report;
 }
 

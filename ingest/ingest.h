@@ -34,6 +34,15 @@
 
 namespace placekb::ingest {
 
+struct EpisodeResult {
+  enum class Status { Added, Unchanged, Replaced, Failed };
+  std::string name;  // episode name (or the file id when parsing failed early)
+  Status status = Status::Added;
+  std::string error;  // one line: file, offset or line, what was expected
+  int64_t episode_id = 0;
+  uint64_t entities = 0, events = 0, samples = 0;
+};
+
 struct Options {
   // Used when the log names none (OWL logs never do).
   std::string kitchen = "KITCHEN";
@@ -43,7 +52,18 @@ struct Options {
   bool replace = false;
   bool keep_going = false;  // report and skip bad episodes instead of stopping
   int jobs = 1;
-  bool progress = false;  // progress lines on stderr
+  // Progress on stderr, with the run's true counts so far (episodes done of those found,
+  // events and pose samples written): Terminal rewrites one line in place (at most 4 times
+  // a second), Lines prints a plain line every progress_seconds (for a log or a pipe).
+  enum class Progress { Off, Terminal, Lines };
+  Progress progress = Progress::Off;
+  double progress_seconds = 0;  // 0: 0.25 s on a terminal, 5 s for lines
+  // Told of each outcome as it happens, in write order: an added or replaced episode once
+  // it is written (with keep_going: committed; without, it lands when the whole call
+  // commits), an unchanged one when it is recognised, a failed one (keep_going) when it
+  // fails; and each skipped file ("path: reason"). The Report lists them all again.
+  std::function<void(const EpisodeResult&)> on_episode;
+  std::function<void(const std::string&)> on_skipped;
   // Called for every added or replaced episode inside its transaction, just before it
   // commits: the CLI and the Prolog layer extract the episode's placements here, so no
   // crash can leave an episode without them. An Error thrown here fails that episode
@@ -54,23 +74,21 @@ struct Options {
   size_t rawdata_batch = 0;   // simdjson document-stream batch (default 1 MiB, largest frame)
 };
 
-struct EpisodeResult {
-  enum class Status { Added, Unchanged, Replaced, Failed };
-  std::string name;  // episode name (or the file id when parsing failed early)
-  Status status = Status::Added;
-  std::string error;  // one line: file, offset or line, what was expected
-  int64_t episode_id = 0;
-  uint64_t entities = 0, events = 0, samples = 0;
-};
-
 struct Report {
   std::vector<EpisodeResult> episodes;
   std::vector<std::string> skipped;  // files that are not RobCoG logs
+  // One line per path argument under which no episode was found: "no RobCoG logs found in
+  // PATH (...)", with a hint at `placekb import-csv` where the path holds CSV files.
+  std::vector<std::string> no_logs;
 };
 
 // Ingests files and directories. Without keep_going, the first bad episode throws
 // Error(InvalidInput or Conflict) and nothing of this call is written. With keep_going,
 // failures are in the Report (status Failed, error = the one-line message).
+// Once placekb::interrupted() (base/interrupt.h: the CLI's SIGINT/SIGTERM handler), it
+// stops before the next episode or pose batch, rolls back what is not committed (the
+// episode being written; without keep_going the whole call) and throws
+// Error(Interrupted) saying which episode was rolled back and how many landed.
 // REQUIRES: no transaction open on store (ingest opens its own).
 Report ingest_paths(const db::Store& store, const std::vector<std::string>& paths,
                     const Options& opts);

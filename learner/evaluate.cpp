@@ -10,6 +10,7 @@
 #include <set>
 
 #include "base/error.h"
+#include "base/interrupt.h"
 #include "db/placements.h"
 #include "db/surfaces.h"
 #include "learner/gaussian.h"
@@ -193,6 +194,7 @@ FitReport held_out_fit(const db::Store& store, const Key& key, const EvalOptions
     const std::string& surface = dest.at(type);
     const double uniform = -std::log(area(boxes.box.at(surface)));
     for (int f = 0; f < r.folds; ++f) {
+      check_interrupt();
       std::vector<size_t> test, train;
       for (size_t j : idx) {
         if (fold[j] != f)
@@ -327,6 +329,7 @@ SimReport simulate(const db::Store& store, CostmapEngine& engine, const Key& key
 
   Sampler sampler;
   for (int run = 0; run < o.runs; ++run) {
+    check_interrupt();  // SIGINT/SIGTERM in the CLI (base/interrupt.h)
     sampler.seed(o.seed + static_cast<uint64_t>(run));
     const auto plan = plan_table(engine, key, o.seats, o.objects, sampler);
     std::vector<const PlannedObject*> placed;

@@ -10,6 +10,7 @@
 #include <thread>
 #include <tuple>
 
+#include "base/interrupt.h"
 #include "db/placements.h"
 #include "learner/gmm.h"
 #include "learner/parallel.h"
@@ -293,6 +294,7 @@ LearnReport learn(const db::Store& store, const LearnOptions& o) {
   auto worker = [&] {
     for (size_t j; (j = next.fetch_add(1)) < jobs.size();) {
       try {
+        check_interrupt();  // SIGINT/SIGTERM in the CLI: stop before the next fit
         const Input& in = inputs[jobs[j]];
         Points X(static_cast<Eigen::Index>(in.rows.size()), 2);
         std::vector<double> yaws(in.rows.size());

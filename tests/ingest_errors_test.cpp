@@ -60,9 +60,38 @@ std::vector<Case> cases() {
   auto ev = [](const std::string& content) {
     return std::vector<std::pair<std::string, std::string>>{{"EventData_bad.json", content}};
   };
+  // Syntax errors at simdjson's position for them, never "byte 0" (issue 15).
   {
     std::string c = kHead + kEntities + R"(, "events": [{"id": "G_1", "type": "Gr)";
-    cs.push_back({"truncated JSON", ev(c), "EventData_bad.json", "byte", "JSON"});
+    cs.push_back({"truncated JSON (inside a string)", ev(c), "EventData_bad.json",
+                  byte(nth(c, "\"Gr")), "invalid JSON: the string that starts here is never closed"});
+  }
+  {
+    std::string c = kHead + R"("entities": [{"id": "Cup_1", "class": "Cup"}, )";
+    cs.push_back({"truncated JSON (between two values)", ev(c), "EventData_bad.json",
+                  byte(c.size()), "truncated JSON: the file ends inside an object or array"});
+  }
+  {
+    std::string c = kHead + kEntities;  // no closing brace
+    cs.push_back({"a missing closing brace", ev(c), "EventData_bad.json", byte(c.size()),
+                  "JSON"});
+  }
+  {
+    std::string c = R"({"format": "robcog-events/1" "episode": "bad", "entities": []})";
+    cs.push_back({"a missing comma", ev(c), "EventData_bad.json", byte(nth(c, "\"episode\"")),
+                  "invalid JSON"});
+  }
+  {
+    std::string c = "{\n  \"format\": \"robcog-events/1\",\n  \"episode\": \"bad,\n"
+                    "  \"entities\": []\n}\n";
+    cs.push_back({"an unclosed string in a pretty-printed log", ev(c), "EventData_bad.json",
+                  byte(nth(c, "\"bad")), "the string that starts here is not closed before the "
+                                         "end of its line"});
+  }
+  {
+    std::string c = kHead + "\"entities\": [{\"id\": \"Cup\t1\"}]}";
+    cs.push_back({"a raw tab in a string", ev(c), "EventData_bad.json", byte(nth(c, "\t")),
+                  "an unescaped control character (U+0009)"});
   }
   {
     std::string c = log_with_events(R"({"id": "G_1", "type": "T", "start": "abc", "end": 2})");
@@ -351,4 +380,50 @@ TEST_CASE("the CLI exits 1 on a bad file and leaves the database file's content 
   std::string text((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
   CHECK(text.find("added bad") != std::string::npos);  // kGoodLog's episode is named "bad"
   CHECK(text.find("failed nope") != std::string::npos);
+}
+
+TEST_CASE("the CLI says so when a path holds no RobCoG log, and suggests import-csv for a CSV") {
+  std::string exe = std::string(PLACEKB_BUILD_DIR) + "/placekb";
+  TempDir dir("ingest_nothing");
+  std::string db = dir.file("kb.db");
+  auto run = [&](const std::string& path) {
+    std::string cmd = fmt::format("'{}' ingest '{}' --db '{}' >'{}' 2>'{}'", exe, path, db,
+                                  dir.file("out.txt"), dir.file("err.txt"));
+    int rc = std::system(cmd.c_str());
+    std::ifstream err(dir.file("err.txt"));
+    std::string text((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+    return std::pair{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text};
+  };
+  std::filesystem::create_directories(dir.file("empty"));
+  {
+    auto [rc, err] = run(dir.file("empty"));
+    CHECK(rc == 1);
+    CHECK(err == "placekb ingest: no RobCoG logs found in " + dir.file("empty") +
+                     " (the directory is empty)\n");
+  }
+  std::string csv = dir.file("tables/placements.csv");
+  write_file(csv, "kitchen_name,human_name\n");
+  {
+    auto [rc, err] = run(csv);
+    CHECK(rc == 1);
+    CHECK(err == "placekb ingest: no RobCoG logs found in " + csv +
+                     ": it is a CSV file; placement CSVs are imported with `placekb import-csv " +
+                     csv + "`\n");
+  }
+  write_file(dir.file("tables/notes.txt"), "hello");
+  {
+    auto [rc, err] = run(dir.file("tables"));
+    CHECK(rc == 1);
+    CHECK(err.find("no RobCoG logs found in " + dir.file("tables") + " (expected EventData_") !=
+          std::string::npos);
+    CHECK(err.find("its 1 CSV file(s) are imported with `placekb import-csv FILE`") !=
+          std::string::npos);
+  }
+  // A path without logs beside one with a log: reported, and the log lands.
+  write_file(dir.file("in/EventData_ok.json"), kGoodLog);
+  {
+    auto [rc, err] = run(dir.file("in") + "' '" + dir.file("empty"));
+    CHECK(rc == 0);
+    CHECK(err.find("no RobCoG logs found in " + dir.file("empty")) != std::string::npos);
+  }
 }
