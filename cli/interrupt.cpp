@@ -66,8 +66,9 @@ int run_interruptible(const std::string& command, const std::function<int(const 
   } catch (const Error& e) {
     if (!interrupted()) throw;
     // Error(Interrupted) with more than check_interrupt's words says what was kept.
-    const bool detailed = e.kind() == Error::Kind::Interrupted &&
-                          e.what() != fmt::format("interrupted by {}", signal_name(interrupt_signal()));
+    const bool detailed =
+        e.kind() == Error::Kind::Interrupted &&
+        e.what() != fmt::format("interrupted by {}", signal_name(interrupt_signal()));
     return report(command, detailed ? std::string(e.what()) : generic());
   } catch (const std::exception&) {
     if (!interrupted()) throw;

@@ -56,8 +56,9 @@ std::optional<StringError> find_string_error(std::string_view b) {
       in = false;
     } else if (c == '\n' || c == '\r') {
       // Most likely its closing quote is missing: name where the string starts.
-      return StringError{open, "invalid JSON: the string that starts here is not closed before "
-                               "the end of its line (expected a closing '\"')"};
+      return StringError{open,
+                         "invalid JSON: the string that starts here is not closed before "
+                         "the end of its line (expected a closing '\"')"};
     } else if (c < 0x20) {
       return StringError{i, fmt::format("invalid JSON: an unescaped control character (U+{:04X}) "
                                         "in a string (expected it escaped, e.g. \\t or \\u{:04x})",
@@ -65,8 +66,9 @@ std::optional<StringError> find_string_error(std::string_view b) {
     }
   }
   if (in) {
-    return StringError{open, "invalid JSON: the string that starts here is never closed (expected "
-                             "a closing '\"'; a quote missing earlier can also cause this)"};
+    return StringError{open,
+                       "invalid JSON: the string that starts here is never closed (expected "
+                       "a closing '\"'; a quote missing earlier can also cause this)"};
   }
   return std::nullopt;
 }
@@ -166,8 +168,9 @@ class Reader {
   // errors that have no position of their own.
   [[noreturn]] void syntax(simdjson::error_code e, size_t near) const {
     if (e == simdjson::INCOMPLETE_ARRAY_OR_OBJECT) {
-      fail_at(size_, "truncated JSON: the file ends inside an object or array (expected the "
-                     "rest of the document)");
+      fail_at(size_,
+              "truncated JSON: the file ends inside an object or array (expected the "
+              "rest of the document)");
     }
     if (e == simdjson::UNCLOSED_STRING || e == simdjson::UNESCAPED_CHARS) {
       if (auto se = find_string_error({base_, size_})) fail_at(se->at, se->message);

@@ -54,7 +54,7 @@ Classified classify(const fs::path& p) {
 }  // namespace
 
 Discovery discover(const std::vector<std::string>& paths) {
-  std::set<std::string> files;  // canonical paths, for de-duplication
+  std::set<std::string> files;                       // canonical paths, for de-duplication
   std::vector<std::pair<fs::path, size_t>> ordered;  // file, argument index
   Discovery out;
   out.args.resize(paths.size());
@@ -101,10 +101,9 @@ Discovery discover(const std::vector<std::string>& paths) {
     auto key = std::make_pair(dir, c.id);
     switch (c.role) {
       case Role::Other:
-        out.skipped.push_back(
-            fmt::format("{}: not a RobCoG log{}", p.string(),
-                        p.extension() == ".csv" ? " (a CSV file: `placekb import-csv` reads those)"
-                                                : ""));
+        out.skipped.push_back(fmt::format(
+            "{}: not a RobCoG log{}", p.string(),
+            p.extension() == ".csv" ? " (a CSV file: `placekb import-csv` reads those)" : ""));
         break;
       case Role::Event: {
         auto [it, fresh] = events.try_emplace(key, Candidate{c.id, p.string(), c.format, {}, arg});

@@ -124,9 +124,9 @@ class Progress {
  public:
   Progress(const Options& o, const Tally& t)
       : mode_(o.progress),
-        interval_(o.progress_seconds > 0                         ? o.progress_seconds
+        interval_(o.progress_seconds > 0                      ? o.progress_seconds
                   : o.progress == Options::Progress::Terminal ? 0.25
-                                                                : 5.0),
+                                                              : 5.0),
         tally_(t),
         start_(Clock::now()),
         last_(start_) {}
@@ -164,9 +164,10 @@ class Progress {
     const Tally& t = tally_;
     const uint64_t events = t.events + (t.writing ? t.cur_events : 0);
     const uint64_t samples = t.samples + (t.writing ? t.cur_samples : 0);
-    return fmt::format("{} of {} episodes done, {} events, {} pose samples so far; {} '{}' ({:.0f} s)",
-                       t.done(), t.total, events, samples, t.writing ? "writing" : "reading",
-                       t.name, std::chrono::duration<double>(now - start_).count());
+    return fmt::format(
+        "{} of {} episodes done, {} events, {} pose samples so far; {} '{}' ({:.0f} s)", t.done(),
+        t.total, events, samples, t.writing ? "writing" : "reading", t.name,
+        std::chrono::duration<double>(now - start_).count());
   }
   Options::Progress mode_;
   double interval_;
@@ -285,7 +286,8 @@ void write_episode(Run& run, size_t i, const Candidate& c, const std::function<P
     Parsed& p = parse();
     if (p.skip) {
       run.skipped(fmt::format("{}: {}", c.event_path, p.skip_reason));
-      if (!c.raw_path.empty()) run.skipped(fmt::format("{}: its event log was skipped", c.raw_path));
+      if (!c.raw_path.empty())
+        run.skipped(fmt::format("{}: its event log was skipped", c.raw_path));
       return;
     }
     run.found[c.arg] = true;
@@ -338,12 +340,13 @@ void run_inline(const std::vector<Candidate>& cands, Run& run) {
                        return reader.content_hash();
                      },
                      [] {}};
-    write_episode(run, i, c,
-                  [&]() -> Parsed& {
-                    p = parse_candidate(c, opts);
-                    return p;
-                  },
-                  poses);
+    write_episode(
+        run, i, c,
+        [&]() -> Parsed& {
+          p = parse_candidate(c, opts);
+          return p;
+        },
+        poses);
   }
 }
 
@@ -475,12 +478,13 @@ void run_parallel(const std::vector<Candidate>& cands, Run& run) {
                          return j.raw_hash;
                        },
                        [&] { go(Job::Go::Cancel); }};
-      write_episode(run, i, c,
-                    [&]() -> Parsed& {
-                      if (j.state == Job::State::Failed) std::rethrow_exception(j.error);
-                      return j.parsed;
-                    },
-                    poses);
+      write_episode(
+          run, i, c,
+          [&]() -> Parsed& {
+            if (j.state == Job::State::Failed) std::rethrow_exception(j.error);
+            return j.parsed;
+          },
+          poses);
       std::lock_guard lock(mu);
       j.parsed = Parsed{};  // free the episode's memory
       j.queue.clear();
@@ -530,16 +534,17 @@ Report ingest_paths(const db::Store& store, const std::vector<std::string>& path
     const ArgFiles& f = disc.args[a];
     std::string why;
     if (!f.directory && f.csv) {
-      why = fmt::format(": it is a CSV file; placement CSVs are imported with `placekb import-csv {}`",
-                        paths[a]);
+      why = fmt::format(
+          ": it is a CSV file; placement CSVs are imported with `placekb import-csv {}`", paths[a]);
     } else if (f.directory && f.files == 0) {
       why = " (the directory is empty)";
     } else {
-      why = " (expected EventData_<id>.json or .owl, <id>_EventData.owl, or a JSON file with "
-            "\"format\": \"robcog-events/1\")";
+      why =
+          " (expected EventData_<id>.json or .owl, <id>_EventData.owl, or a JSON file with "
+          "\"format\": \"robcog-events/1\")";
       if (f.csv) {
-        why += fmt::format("; its {} CSV file(s) are imported with `placekb import-csv FILE`",
-                           f.csv);
+        why +=
+            fmt::format("; its {} CSV file(s) are imported with `placekb import-csv FILE`", f.csv);
       }
     }
     report.no_logs.push_back(fmt::format("no RobCoG logs found in {}{}", paths[a], why));

@@ -64,7 +64,8 @@ std::vector<Case> cases() {
   {
     std::string c = kHead + kEntities + R"(, "events": [{"id": "G_1", "type": "Gr)";
     cs.push_back({"truncated JSON (inside a string)", ev(c), "EventData_bad.json",
-                  byte(nth(c, "\"Gr")), "invalid JSON: the string that starts here is never closed"});
+                  byte(nth(c, "\"Gr")),
+                  "invalid JSON: the string that starts here is never closed"});
   }
   {
     std::string c = kHead + R"("entities": [{"id": "Cup_1", "class": "Cup"}, )";
@@ -73,8 +74,7 @@ std::vector<Case> cases() {
   }
   {
     std::string c = kHead + kEntities;  // no closing brace
-    cs.push_back({"a missing closing brace", ev(c), "EventData_bad.json", byte(c.size()),
-                  "JSON"});
+    cs.push_back({"a missing closing brace", ev(c), "EventData_bad.json", byte(c.size()), "JSON"});
   }
   {
     std::string c = R"({"format": "robcog-events/1" "episode": "bad", "entities": []})";
@@ -82,11 +82,13 @@ std::vector<Case> cases() {
                   "invalid JSON"});
   }
   {
-    std::string c = "{\n  \"format\": \"robcog-events/1\",\n  \"episode\": \"bad,\n"
-                    "  \"entities\": []\n}\n";
+    std::string c =
+        "{\n  \"format\": \"robcog-events/1\",\n  \"episode\": \"bad,\n"
+        "  \"entities\": []\n}\n";
     cs.push_back({"an unclosed string in a pretty-printed log", ev(c), "EventData_bad.json",
-                  byte(nth(c, "\"bad")), "the string that starts here is not closed before the "
-                                         "end of its line"});
+                  byte(nth(c, "\"bad")),
+                  "the string that starts here is not closed before the "
+                  "end of its line"});
   }
   {
     std::string c = kHead + "\"entities\": [{\"id\": \"Cup\t1\"}]}";
