@@ -2,12 +2,37 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
+#include <cstdint>
+#include <thread>
 #include <utility>
 
+#include "base/interrupt.h"
 #include "db/schema.h"
 
 namespace placekb::db {
+
+namespace {
+
+// SQLite's busy timeout, as a busy handler that also stops waiting once an interrupt is
+// requested (base/interrupt.h): Ctrl-C on a command that waits for another's write lock
+// ends it at once, not after the timeout. arg carries the timeout in milliseconds; tries is
+// how often the handler ran for this lock. The delays are SQLite's own schedule.
+int busy_wait(void* arg, int tries) {
+  static constexpr std::array<int, 12> kDelays = {1, 2, 5, 10, 15, 20, 25, 25, 25, 50, 50, 100};
+  const auto timeout = static_cast<int64_t>(reinterpret_cast<intptr_t>(arg));
+  if (interrupted()) return 0;
+  int64_t waited = 0;
+  for (int i = 0; i < tries; ++i) waited += kDelays[std::min<size_t>(i, kDelays.size() - 1)];
+  if (waited >= timeout) return 0;
+  const int64_t delay = kDelays[std::min<size_t>(tries, kDelays.size() - 1)];
+  std::this_thread::sleep_for(std::chrono::milliseconds(std::min(delay, timeout - waited)));
+  return interrupted() ? 0 : 1;
+}
+
+}  // namespace
 
 void check_sqlite(sqlite3* db, int rc, std::string_view what) {
   if (rc == SQLITE_OK || rc == SQLITE_ROW || rc == SQLITE_DONE) return;
@@ -143,7 +168,8 @@ Store Store::open(const std::string& path, const OpenOptions& opts) {
     throw Error(kind, fmt::format("cannot open store '{}': {}", path, msg));
   }
   sqlite3_extended_result_codes(s.db_, 1);
-  sqlite3_busy_timeout(s.db_, opts.busy_timeout_ms);
+  sqlite3_busy_handler(s.db_, busy_wait,
+                       reinterpret_cast<void*>(static_cast<intptr_t>(opts.busy_timeout_ms)));
   s.exec("PRAGMA foreign_keys = ON");
   if (opts.mmap_bytes > 0) s.exec(fmt::format("PRAGMA mmap_size = {}", opts.mmap_bytes));
   if (!opts.read_only) {

@@ -4,9 +4,10 @@
 // (SQLite's WAL mode lets many readers run beside one writer across connections).
 // REQUIRES: external synchronization when one Store is shared.
 //
-// Opening a store applies the pragmas every connection needs (WAL, busy_timeout,
-// foreign_keys) and brings the schema up to date through PRAGMA user_version
-// (see db/schema.cpp and docs/schema.md for the tables and their invariants).
+// Opening a store applies the pragmas every connection needs (WAL, a busy timeout that a
+// requested interrupt cuts short (base/interrupt.h), foreign_keys) and brings the schema
+// up to date through PRAGMA user_version (see db/schema.cpp and docs/schema.md for the
+// tables and their invariants).
 //
 // All SQL goes through Statement, which only binds parameters: no value is ever
 // spliced into SQL text.

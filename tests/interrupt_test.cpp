@@ -8,9 +8,12 @@
 // in the big episode (or, with --keep-going, in the second small one).
 #include <fmt/format.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <regex>
+#include <thread>
 
 #include "base/interrupt.h"
 #include "ingest/ingest.h"
@@ -51,7 +54,7 @@ void write_big_episode(const std::string& dir) {
 }
 
 struct Input {
-  std::string data;                                 // the directory to ingest
+  std::string data;                                // the directory to ingest
   std::map<std::string, EpisodeCounts> reference;  // the small episodes, ingested whole
 };
 
@@ -129,9 +132,10 @@ TEST_CASE("SIGTERM during --keep-going ingest: the landed episodes stay, exit 14
       INFO("stdout:\n" << c.out << "\nstderr:\n" << c.err);
       CHECK(rc == 143);
       // Between two episodes it is "before episode N of 3"; the window is microseconds.
-      CHECK(std::regex_search(c.err, std::regex("placekb ingest: interrupted by SIGTERM (while "
-                                                "writing episode '[^']+' \\([23] of 3\\), "
-                                                "which was rolled back|before episode [23] of 3)")));
+      CHECK(
+          std::regex_search(c.err, std::regex("placekb ingest: interrupted by SIGTERM (while "
+                                              "writing episode '[^']+' \\([23] of 3\\), "
+                                              "which was rolled back|before episode [23] of 3)")));
       auto got = check_store(db, in);
       CHECK(got.size() >= 1);
       CHECK(c.err.find(fmt::format("; {} episode(s) landed", got.size())) != std::string::npos);
@@ -194,15 +198,44 @@ TEST_CASE("ingest on a terminal rewrites one progress line with true counts") {
       R"(\r\x1b\[K(\d+) of 3 episodes done, (\d+) events, (\d+) pose samples so far; writing 'zz_big')");
   uint64_t small_samples = 0;
   for (const auto& [name, counts] : in.reference) small_samples += std::get<3>(counts);
-  int shown = 0;
+  int shown = 0, grown = 0;
   for (auto it = std::sregex_iterator(c.err.begin(), c.err.end(), line);
        it != std::sregex_iterator(); ++it) {
     ++shown;
     CHECK((*it)[1] == "2");
-    CHECK(std::stoull((*it)[3]) >= small_samples);
+    const uint64_t samples = std::stoull((*it)[3]);
+    CHECK(samples >= small_samples);
+    CHECK(samples <= small_samples + 4 * kBigFrames);
+    grown += samples > small_samples;  // the big episode's own samples, counted as they land
   }
   CHECK(shown >= 2);  // the first draw, then updates as the big episode's samples land
+  CHECK(grown >= 1);
   CHECK(c.err.find("\n") == std::string::npos);  // no line of its own: rewritten in place
+}
+
+TEST_CASE("SIGINT while ingest waits for another writer: it stops at once, not after the timeout") {
+  TempDir dir("interrupt_busy");
+  Input in = make_input(dir, /*big=*/false);
+  std::string db = dir.file("kb.db");
+  auto holder = db::Store::open(db);
+  std::optional<db::Transaction> lock;
+  lock.emplace(holder);  // BEGIN IMMEDIATE: the write lock, held by this process
+  Child c({kPlacekbExe, "ingest", in.data, "--db", db});
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // it is waiting by now
+  REQUIRE(c.running());
+  const auto sent = std::chrono::steady_clock::now();
+  c.signal(SIGINT);
+  int rc = c.wait();
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  INFO("stdout:\n" << c.out << "\nstderr:\n" << c.err);
+  CHECK(rc == 130);
+  CHECK(took < 5);  // the busy timeout is 10 s: the wait itself heeds the interrupt
+  CHECK(c.err.find("placekb ingest: interrupted by SIGINT") != std::string::npos);
+  lock.reset();
+  CHECK(episode_counts(holder).empty());
+  REQUIRE(run({kPlacekbExe, "ingest", in.data, "--db", db}, dir.file("again.txt")) == 0);
+  CHECK(episode_counts(holder).size() == 2);
 }
 
 TEST_CASE("an interrupt stops ingest_paths before the next episode, and says what landed") {
