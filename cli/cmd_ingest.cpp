@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "base/interrupt.h"
 #include "cli/command.h"
 #include "db/store.h"
 #include "ingest/ingest.h"
@@ -90,6 +91,7 @@ const placekb::cli::Registrar reg{
         try {
           placekb::reasoner::refresh_placements(store);
         } catch (const placekb::Error& e) {
+          if (placekb::interrupted()) throw;  // said as an interruption (cli/interrupt.h)
           fmt::print(stderr, "placekb ingest: placement extraction failed: {}\n", e.what());
           return 1;
         }

@@ -12,6 +12,7 @@
 
 #include "base/csv.h"
 #include "base/geometry.h"
+#include "base/interrupt.h"
 #include "db/surfaces.h"
 
 namespace placekb::reasoner {
@@ -71,6 +72,7 @@ size_t import_csv(const db::Store& store, const std::string& path) {
 
   size_t n = 0;
   for (size_t r = 1; r < records.size(); ++r) {
+    check_interrupt();  // SIGINT/SIGTERM in the CLI: scope rolls the import back
     const auto& rec = records[r];
     const auto& f = rec.fields;
     if (f.size() != kColumns.size())

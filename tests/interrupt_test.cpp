@@ -303,6 +303,29 @@ TEST_CASE("an interrupt stops learn before its next fit, and no model changes") 
   CHECK(count(s, "SELECT count(*) FROM models") > 0);
 }
 
+TEST_CASE("an interrupt stops import-csv before its next row, and rolls the import back") {
+  TempDir dir("interrupt_csv");
+  auto s = db::Store::open(dir.file("kb.db"));
+  std::string csv = dir.file("p.csv");
+  std::string text = std::string(reasoner::kCsvHeader) + "\n";
+  for (int i = 0; i < 5; ++i)
+    text +=
+        "KITCHEN,THOMAS,BREAKFAST,Cup,SinkArea,1,0.5,0,IslandArea,-0.9,1.8,1.57,right,"
+        "rectangular_table\n";
+  write_file(csv, text);
+  auto before = snapshot(s);
+  request_interrupt(SIGINT);
+  try {
+    reasoner::import_csv(s, csv);
+    FAIL("not interrupted");
+  } catch (const Error& e) {
+    CHECK(e.kind() == Error::Kind::Interrupted);
+  }
+  request_interrupt(0);
+  CHECK(snapshot(s) == before);
+  CHECK(reasoner::import_csv(s, csv) == 5);
+}
+
 TEST_CASE("SIGINT during demo: any long-running command says so and exits 130") {
   TempDir dir("interrupt_demo");
   const std::string store = dir.file("demo/demo.db");
