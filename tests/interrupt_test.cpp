@@ -154,7 +154,9 @@ TEST_CASE("piped ingest prints periodic progress lines with true counts") {
   TempDir dir("progress_lines");
   Input in = make_input(dir);
   std::string db = dir.file("kb.db");
-  Child c({kPlacekbExe, "ingest", in.data, "--db", db}, {"PLACEKB_PROGRESS_SECONDS=0.2"});
+  // The big episode takes well under a second on a fast machine: a short period, so that
+  // several lines fall inside it.
+  Child c({kPlacekbExe, "ingest", in.data, "--db", db}, {"PLACEKB_PROGRESS_SECONDS=0.02"});
   int rc = c.wait();
   INFO("stdout:\n" << c.out << "\nstderr:\n" << c.err);
   REQUIRE(rc == 0);
@@ -186,7 +188,9 @@ TEST_CASE("ingest on a terminal rewrites one progress line with true counts") {
   TempDir dir("progress_tty");
   Input in = make_input(dir);
   std::string db = dir.file("kb.db");
-  Child c({kPlacekbExe, "ingest", in.data, "--db", db}, {}, /*stderr_tty=*/true);
+  // The period shortened as for the lines, so that the big episode gets several redraws.
+  Child c({kPlacekbExe, "ingest", in.data, "--db", db}, {"PLACEKB_PROGRESS_SECONDS=0.02"},
+          /*stderr_tty=*/true);
   if (!c.tty_ok()) {
     WARN("SKIPPED: no pseudo-terminal on this machine");
     return;
