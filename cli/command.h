@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/interrupt.h"
 #include "db/store.h"
 
 namespace placekb::cli {

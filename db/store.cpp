@@ -10,11 +10,13 @@
 #include <array>
 #include <cerrno>
 #include <chrono>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <thread>
 #include <utility>
 
+#include "base/interrupt.h"
 #include "db/schema.h"
 
 namespace placekb::db {
@@ -42,6 +44,22 @@ std::string file_error(sqlite3* db, int rc, const char* msg) {
     default:
       return {};
   }
+}
+
+// SQLite's busy timeout, as a busy handler that also stops waiting once an interrupt is
+// requested (base/interrupt.h): Ctrl-C on a command that waits for another's write lock
+// ends it at once, not after the timeout. arg carries the timeout in milliseconds; tries is
+// how often the handler ran for this lock. The delays are SQLite's own schedule.
+int busy_wait(void* arg, int tries) {
+  static constexpr std::array<int, 12> kDelays = {1, 2, 5, 10, 15, 20, 25, 25, 25, 50, 50, 100};
+  const auto timeout = static_cast<int64_t>(reinterpret_cast<intptr_t>(arg));
+  if (interrupted()) return 0;
+  int64_t waited = 0;
+  for (int i = 0; i < tries; ++i) waited += kDelays[std::min<size_t>(i, kDelays.size() - 1)];
+  if (waited >= timeout) return 0;
+  const int64_t delay = kDelays[std::min<size_t>(tries, kDelays.size() - 1)];
+  std::this_thread::sleep_for(std::chrono::milliseconds(std::min(delay, timeout - waited)));
+  return interrupted() ? 0 : 1;
 }
 
 }  // namespace
@@ -308,7 +326,7 @@ int set_wal(sqlite3* db, int timeout_ms, std::string* msg) {
     const int rc = run_sql(db, "PRAGMA journal_mode = WAL", msg, &mode);
     const bool busy = (rc & 0xff) == SQLITE_BUSY || (rc & 0xff) == SQLITE_LOCKED;
     if ((rc == SQLITE_OK && mode == "wal") || (rc != SQLITE_OK && !busy)) return rc;
-    if (std::chrono::steady_clock::now() >= deadline) return rc;  // OK (not WAL) or busy
+    if (std::chrono::steady_clock::now() >= deadline || interrupted()) return rc;  // or busy
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
   }
 }
@@ -339,7 +357,8 @@ Store Store::open(const std::string& path, const OpenOptions& opts) {
     throw open_error(path, opts, s.db_ ? sqlite3_extended_errcode(s.db_) : rc, msg);
   }
   sqlite3_extended_result_codes(s.db_, 1);
-  sqlite3_busy_timeout(s.db_, opts.busy_timeout_ms);
+  sqlite3_busy_handler(s.db_, busy_wait,
+                       reinterpret_cast<void*>(static_cast<intptr_t>(opts.busy_timeout_ms)));
   // SQLite opens a file it may not write read-only without a word; writes would fail later
   // with "attempt to write a readonly database", quoting SQL.
   if (!opts.read_only && !memory && sqlite3_db_readonly(s.db_, "main") == 1) {

@@ -15,6 +15,7 @@
 
 #include "base/csv.h"
 #include "base/geometry.h"
+#include "base/interrupt.h"
 #include "db/surfaces.h"
 
 namespace placekb::reasoner {
@@ -73,6 +74,7 @@ std::vector<db::PlacementRow> parse_rows(const std::string& path) {
 
   std::vector<db::PlacementRow> rows;
   for (size_t r = 1; r < records.size(); ++r) {
+    check_interrupt();  // SIGINT/SIGTERM in the CLI: scope rolls the import back
     const auto& rec = records[r];
     const auto& f = rec.fields;
     if (f.size() != kColumns.size())
