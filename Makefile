@@ -4,7 +4,7 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPLACEKB_WERROR=ON
 
-.PHONY: all deps configure build test test-asan demo format clean fuzz fuzz-smoke
+.PHONY: all deps configure build test test-asan demo format clean fuzz fuzz-smoke ros test-ros
 
 all: build
 
@@ -38,6 +38,17 @@ fuzz:
 fuzz-smoke:
 	@bash scripts/install-deps.sh fuzz
 	@bash scripts/fuzz.sh 20
+
+# placekb-ros (ros/, SPEC §10): the ROS 1 node, built into $(BUILD) with -DPLACEKB_ROS=ON
+# once Debian's ROS packages are there; test-ros serves a learned thesis store to a rospy
+# client (tests/ros/test_ros.sh). The core build and `make test` never need ROS.
+ros:
+	@bash scripts/install-deps.sh ros
+	@cmake -S . -B $(BUILD) $(CMAKE_FLAGS) -DPLACEKB_ROS=ON >/dev/null
+	@cmake --build $(BUILD) -j $(JOBS) --target placekb placekb-ros placekb-ros-bench
+
+test-ros: ros
+	@bash tests/ros/test_ros.sh $(BUILD)
 
 demo: build
 	@bash scripts/demo.sh $(BUILD)

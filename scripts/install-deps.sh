@@ -23,6 +23,13 @@ PACKAGES=(
 if [[ "${1:-}" == fuzz ]]; then
   PACKAGES+=(clang libclang-rt-14-dev)
 fi
+# `install-deps.sh ros` adds Debian's ROS 1 (roscpp, rospy, rosmaster, the message
+# generators, geometry_msgs) for placekb-ros: make ros, make test-ros, bench/ros.sh.
+if [[ "${1:-}" == ros ]]; then
+  PACKAGES+=(python3-rospy python3-rosmaster python3-genpy python3-gencpp python3-genmsg
+             libroscpp-dev ros-geometry-msgs python3-geometry-msgs libgeometry-msgs-dev
+             ros-message-generation python3-roslaunch python3-rosservice rosout)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
