@@ -54,7 +54,9 @@ std::unique_ptr<Answerer> Answerer::open(const std::string& path, Logger log) {
 Answerer::Answerer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Answerer::~Answerer() = default;
 
-CostmapResponse Answerer::costmap(const CostmapRequest& req) { return impl_->costmap(req); }
+CostmapResponse Answerer::costmap(const CostmapRequest& req) {
+  return impl_->costmap(req);
+}
 
 std::string Answerer::symbolic_location(const SymbolicLocationRequest& req) {
   return impl_->symbolic_location(req);
@@ -97,12 +99,12 @@ void Answerer::Impl::revalidate() {
 }
 
 Key Answerer::Impl::key(const std::string& kitchen, const std::string& human,
-                  const std::string& context, const std::string& table) {
+                        const std::string& context, const std::string& table) {
   revalidate();
   if (keys.empty())
-    throw Error(Error::Kind::NotFound,
-                fmt::format("the store '{}' has no learned models (run placekb learn)",
-                            store.path()));
+    throw Error(
+        Error::Kind::NotFound,
+        fmt::format("the store '{}' has no learned models (run placekb learn)", store.path()));
   struct Part {
     const char* name;
     const char* field;  // the request's field
@@ -125,15 +127,16 @@ Key Answerer::Impl::key(const std::string& kitchen, const std::string& human,
                                 part.field, fmt::join(values, ", ")));
       chosen = *values.begin();
       log_once(LogLevel::Info,
-               fmt::format("{} '{}' ({}) is not stored; using the only stored {}, '{}'",
-                           part.name, part.asked, part.field, part.name, chosen));
+               fmt::format("{} '{}' ({}) is not stored; using the only stored {}, '{}'", part.name,
+                           part.asked, part.field, part.name, chosen));
     }
     std::erase_if(cand, [&](const Key& k) { return k.*part.member != chosen; });
   }
   return cand.front();
 }
 
-double Answerer::Impl::learned_weight(const Key& key, const std::string& type, Role role, int index) {
+double Answerer::Impl::learned_weight(const Key& key, const std::string& type, Role role,
+                                      int index) {
   auto it = weights.find(std::make_tuple(key, type, role));
   if (it != weights.end()) {
     auto w = it->second.find(index);
@@ -151,8 +154,7 @@ CostmapResponse Answerer::Impl::costmap(const CostmapRequest& req) {
                 fmt::format("placed_x_object_positions, placed_y_object_positions and "
                             "placed_object_types must have the same length, not {}, {} and {}",
                             req.placed_x.size(), req.placed_y.size(), n));
-  if (req.object_type.empty())
-    throw Error(Error::Kind::InvalidArgument, "object_type is empty");
+  if (req.object_type.empty()) throw Error(Error::Kind::InvalidArgument, "object_type is empty");
   const Key k = key(req.kitchen, req.name, req.context, req.table_id);
 
   // The role, as the reference chooses it: the type's storage location (exactly) asks
@@ -214,11 +216,10 @@ CostmapResponse Answerer::Impl::costmap(const CostmapRequest& req) {
 }
 
 std::string Answerer::Impl::symbolic_location(const SymbolicLocationRequest& req) {
-  if (req.object_type.empty())
-    throw Error(Error::Kind::InvalidArgument, "object_type is empty");
+  if (req.object_type.empty()) throw Error(Error::Kind::InvalidArgument, "object_type is empty");
   const Key k = key(req.kitchen, req.name, req.context, req.table_id);
   return engine.symbolic_location(req.object_type, k,
-                                   req.storage ? Role::Storage : Role::Destination);
+                                  req.storage ? Role::Storage : Role::Destination);
 }
 
 }  // namespace placekb::ros_node

@@ -32,8 +32,9 @@ int main(int argc, char** argv) {
   }
   try {
     auto answers = ros_node::Answerer::open(db, nullptr);
-    ros_node::CostmapRequest none{"SPOON", {}, {}, {}, "TABLE-SETTING", "THOMAS", "KITCHEN",
-                                  "rectangular_table", "IslandArea"};
+    ros_node::CostmapRequest none{"SPOON",         {},       {},        {},
+                                  "TABLE-SETTING", "THOMAS", "KITCHEN", "rectangular_table",
+                                  "IslandArea"};
     ros_node::CostmapRequest placed = none;
     placed.placed_x = {-0.75, -0.68};
     placed.placed_y = {1.06, 1.77};
@@ -53,9 +54,10 @@ int main(int argc, char** argv) {
       }
       std::sort(us.begin(), us.end());
       auto pct = [&](double p) { return us[static_cast<size_t>(p * (us.size() - 1))]; };
-      fmt::print(R"({{"what": "{}", "n": {}, "components": {}, "p50_us": {:.2f}, "p99_us": {:.2f}}})"
-                 "\n",
-                 what, us.size(), sink / (static_cast<size_t>(n) + n / 10), pct(0.5), pct(0.99));
+      fmt::print(
+          R"({{"what": "{}", "n": {}, "components": {}, "p50_us": {:.2f}, "p99_us": {:.2f}}})"
+          "\n",
+          what, us.size(), sink / (static_cast<size_t>(n) + n / 10), pct(0.5), pct(0.99));
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "placekb-ros-bench: %s\n", e.what());

@@ -119,13 +119,13 @@ int main(int argc, char** argv) {
   try {
     ros_node::check_model_option(model);
     // Read-only (SQLite mode=ro), so a store relearned meanwhile is seen at the next call.
-    answers = ros_node::Answerer::open(db_path, [](ros_node::LogLevel level,
-                                                   const std::string& msg) {
-      if (level == ros_node::LogLevel::Warn)
-        ROS_WARN("%s", msg.c_str());
-      else
-        ROS_INFO("%s", msg.c_str());
-    });
+    answers =
+        ros_node::Answerer::open(db_path, [](ros_node::LogLevel level, const std::string& msg) {
+          if (level == ros_node::LogLevel::Warn)
+            ROS_WARN("%s", msg.c_str());
+          else
+            ROS_INFO("%s", msg.c_str());
+        });
   } catch (const std::exception& e) {
     ROS_FATAL("placekb-ros: %s", e.what());
     return 1;
@@ -173,8 +173,8 @@ int main(int argc, char** argv) {
     });
   };
 
-  using CostmapFn = bool(costmap_learning::GetCostmap::Request&,
-                         costmap_learning::GetCostmap::Response&);
+  using CostmapFn =
+      bool(costmap_learning::GetCostmap::Request&, costmap_learning::GetCostmap::Response&);
   using LocationFn = bool(costmap_learning::GetSymbolicLocation::Request&,
                           costmap_learning::GetSymbolicLocation::Response&);
   ros::ServiceServer s1 =
