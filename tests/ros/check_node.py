@@ -29,6 +29,7 @@ ap = argparse.ArgumentParser()
 for a in ("--build", "--db", "--srv-ours", "--srv-shared"):
     ap.add_argument(a, required=True)
 ap.add_argument("--node-pid", type=int, required=True)
+ap.add_argument("--two-pid", type=int, required=True, help="the node on the two-human store, ns /two")
 args = ap.parse_args()
 
 failures = []
@@ -47,9 +48,9 @@ def close(a, b, tol=1e-12):
     return abs(a - b) <= tol * max(1.0, abs(a), abs(b))
 
 
-def node_alive():
+def node_alive(pid=None):
     try:
-        os.kill(args.node_pid, 0)
+        os.kill(pid or args.node_pid, 0)
         return True
     except OSError:
         return False
@@ -255,6 +256,21 @@ bad("empty queried type", "object_type is empty", call, "")
 bad("unknown type, GetSymbolicLocation", "unknown type TRAY", locate, "TRAY", False)
 compare("a placed type without a model is ignored", call("SPOON", [("TRAY", -0.7, 1.2)]),
         library_costmap("SPOON"))
+
+# Two stored humans: one that is not stored fails listing them; each one answers.
+rospy.wait_for_service("/two/get_costmap", timeout=30)
+two = rospy.ServiceProxy("/two/get_costmap", GetCostmap)
+def call_two(name):
+    return two(GetCostmapRequest(object_type="SPOON", name=name, context="TABLE-SETTING",
+                                 kitchen="KITCHEN", table_id="rectangular_table",
+                                 location="IslandArea"))
+msg = fails(call_two, "NOBODY")
+check(msg is not None and "choose one of ANNA, THOMAS" in msg,
+      f"ambiguous key: fails listing the stored humans: {msg}")
+check(node_alive(args.two_pid), "ambiguous key: the node lives on")
+for human in ("ANNA", "THOMAS"):
+    r = call_two(human)
+    check(len(r.weights) == len(S), f"two humans: {human} answers ({len(r.weights)} components)")
 
 # ---- a store relearned while the node runs ------------------------------------------
 before = call("BOWL")

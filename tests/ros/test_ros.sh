@@ -52,7 +52,7 @@ cleanup() {
   fi
   if [[ $rc != 0 ]]; then
     echo "--- node log" >&2
-    cat "$dir"/launch.log >&2 2>/dev/null || true
+    cat "$dir"/launch.log "$dir"/two.log >&2 2>/dev/null || true
   fi
   rm -rf "$dir"
   exit $rc
@@ -64,7 +64,7 @@ trap 'exit 143' TERM
 port="$($PY -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
 export ROS_MASTER_URI="http://127.0.0.1:$port" ROS_HOSTNAME=127.0.0.1
 export ROS_HOME="$dir/ros_home" ROS_LOG_DIR="$dir/ros_log"
-export ROS_PACKAGE_PATH="$build/ros/pkg:/usr/share"
+export ROS_PACKAGE_PATH="$build/ros/pkg:/usr/share/rosout"  # not all of /usr/share: rospack would crawl it
 unset ROS_IP ROS_NAMESPACE
 
 rosmaster --core -p "$port" >"$dir/master.log" 2>&1 &
@@ -74,6 +74,14 @@ pids+=($!)
 store="$dir/thesis.db"
 "$build/placekb" --db "$store" import-csv "$csv" >/dev/null
 "$build/placekb" --db "$store" learn >/dev/null
+
+# A second store with two humans (THOMAS, and ANNA as a copy), for the ambiguous key,
+# served by a second node in namespace /two (the service names are relative).
+two="$dir/two.db"
+sed 's/,THOMAS,/,ANNA,/' "$csv" >"$dir/anna.csv"
+"$build/placekb" --db "$two" import-csv "$csv" >/dev/null
+"$build/placekb" --db "$two" import-csv "$dir/anna.csv" >/dev/null
+"$build/placekb" --db "$two" learn >/dev/null
 
 # The client classes, generated from the shared definitions (not from ros/srv).
 gen="$dir/py/costmap_learning"
@@ -91,19 +99,23 @@ for _ in $(seq 100); do
 done
 
 # The node, through its launch file (the master is already up, so roslaunch uses it).
-roslaunch --wait placekb_ros costmap_learning_with_params.launch db:="$store" \
+roslaunch placekb_ros costmap_learning_with_params.launch db:="$store" \
   >"$dir/launch.log" 2>&1 &
 launch_pid=$!
 pids+=($launch_pid)
-for _ in $(seq 300); do  # the node is roslaunch's child
+for _ in $(seq 1200); do  # the node is roslaunch's child (roslaunch is slow to start)
   node_pid="$(pgrep -P "$launch_pid" -f "^$pkg/placekb-ros" || true)"
   [[ -n "$node_pid" ]] && break
   sleep 0.1
 done
 [[ -n "${node_pid:-}" ]] || { echo "FAIL: test-ros: the node did not start" >&2; exit 1; }
 
+"$pkg/placekb-ros" --db "$two" __ns:=/two >"$dir/two.log" 2>&1 &
+two_pid=$!
+pids+=($two_pid)
+
 PYTHONPATH="$dir/py${PYTHONPATH:+:$PYTHONPATH}" $PY "$here/check_node.py" --build "$build" \
-  --db "$store" --srv-ours "$src/ros/srv" --srv-shared "$srv_shared" --node-pid "$node_pid"
+  --db "$store" --srv-ours "$src/ros/srv" --srv-shared "$srv_shared" --node-pid "$node_pid" --two-pid "$two_pid"
 
 # A ~model other than thesis is refused at start, clearly.
 if out="$("$pkg/placekb-ros" --db "$store" --model arrangement __name:=placekb_model_check 2>&1)"; then
