@@ -84,6 +84,6 @@ EOF
 import json, sys
 for line in sys.stdin:
     d = json.loads(line)
-    label = d["what"] + " (%d components)" % d["components"]
-    print(f"{label:52} p50 {d[\"p50_us\"]:.2f} us  p99 {d[\"p99_us\"]:.2f} us  (n={d[\"n\"]})")
+    label = "%s (%d components)" % (d["what"], d["components"])
+    print("%-52s p50 %.2f us  p99 %.2f us  (n=%d)" % (label, d["p50_us"], d["p99_us"], d["n"]))
 '

@@ -155,6 +155,9 @@ CostmapResponse Answerer::Impl::costmap(const CostmapRequest& req) {
                             "placed_object_types must have the same length, not {}, {} and {}",
                             req.placed_x.size(), req.placed_y.size(), n));
   if (req.object_type.empty()) throw Error(Error::Kind::InvalidArgument, "object_type is empty");
+  // One read transaction for the whole answer: every cache below sees one snapshot, and
+  // their change checks cost a few hundred ns each instead of a transaction each.
+  const db::ReadSnapshot snapshot(store);
   const Key k = key(req.kitchen, req.name, req.context, req.table_id);
 
   // The role, as the reference chooses it: the type's storage location (exactly) asks
@@ -180,7 +183,6 @@ CostmapResponse Answerer::Impl::costmap(const CostmapRequest& req) {
       q.placed.push_back({req.placed_types[i], req.placed_x[i], req.placed_y[i]});
   }
   const learner::Costmap cm = engine.query(q);
-  revalidate();  // the learned weights from a snapshot at least as new as the engine's
   for (const auto& name : cm.ignored)
     log_once(LogLevel::Warn,
              fmt::format("placed type {} has no {} model under {}/{}/{}/{}; ignored", name,
@@ -217,6 +219,7 @@ CostmapResponse Answerer::Impl::costmap(const CostmapRequest& req) {
 
 std::string Answerer::Impl::symbolic_location(const SymbolicLocationRequest& req) {
   if (req.object_type.empty()) throw Error(Error::Kind::InvalidArgument, "object_type is empty");
+  const db::ReadSnapshot snapshot(store);
   const Key k = key(req.kitchen, req.name, req.context, req.table_id);
   return engine.symbolic_location(req.object_type, k,
                                   req.storage ? Role::Storage : Role::Destination);
