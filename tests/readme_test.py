@@ -7,7 +7,7 @@ checks its exit code; the Prolog sessions that follow a `swipl` command are run 
 What runs: the fenced ```sh blocks, in order, each command in the same temporary
 directory (so a store made by one block is there for the next). Left aside, as the issue
 that asked for this test says: `make` targets (they install and build, which ctest has
-done) and ROS blocks (fenced ```ros-sh, run by `make test-ros`). Paths in the README are
+done) and ROS blocks (fenced ```ros-sh: they start long-running processes; `make test-ros` starts the node through the same launch file). Paths in the README are
 written as a user in a checkout types them (`build/placekb`, `../shared/data`,
 `examples/...`, `prolog`); the temporary directory gets links with those names.
 
