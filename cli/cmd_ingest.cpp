@@ -52,6 +52,12 @@ const placekb::cli::Registrar reg{
         };
         auto report = placekb::ingest::ingest_paths(store, args->paths, opts);
         for (const auto& s : report.skipped) fmt::print("skipped {}\n", s);
+        for (const auto& o : report.ontologies) {
+          fmt::print("ontology {}: {} classes{}\n", o.name, o.classes,
+                     o.status == placekb::db::OntologyStatus::Unchanged  ? " (unchanged)"
+                     : o.status == placekb::db::OntologyStatus::Replaced ? " (replaced)"
+                                                                         : "");
+        }
         int failed = 0;
         uint64_t samples = 0;
         for (const auto& e : report.episodes) {

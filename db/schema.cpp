@@ -17,7 +17,7 @@
 
 namespace placekb::db {
 
-const std::array<std::string_view, 1> kMigrations = {
+const std::array<std::string_view, 2> kMigrations = {
     // ---- version 1 ---------------------------------------------------------------
     R"sql(
 CREATE TABLE episodes(
@@ -211,6 +211,69 @@ CREATE VIEW v_components AS
   SELECT m.kitchen, m.human, m.context, m.table_name, m.type, m.role, c.idx, c.weight,
          c.mean_x, c.mean_y, c.cov_xx, c.cov_xy, c.cov_yy, c.yaw_mu, c.yaw_kappa, c.n
   FROM models m JOIN model_components c ON c.model_pk = m.pk;
+)sql",
+    // ---- version 2: ontologies and triples (SPEC §9) -------------------------------
+    R"sql(
+-- An ingested OWL file without an experiment: its class hierarchy (db/ontology).
+CREATE TABLE ontologies(
+  id            INTEGER PRIMARY KEY,
+  name          TEXT NOT NULL UNIQUE,    -- the file name, e.g. knowrob.owl
+  path          TEXT NOT NULL,
+  content_hash  TEXT NOT NULL,           -- equal hash = no-op re-ingest
+  classes       INTEGER NOT NULL,        -- named classes it declares
+  ingested_at   TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ','now'))
+);
+
+-- The asserted rdfs:subClassOf edges between named classes, per ontology.
+CREATE TABLE ontology_subclass(
+  ontology_id INTEGER NOT NULL REFERENCES ontologies(id) ON DELETE CASCADE,
+  sub   TEXT NOT NULL,                   -- full class IRIs
+  super TEXT NOT NULL,
+  PRIMARY KEY (ontology_id, sub, super)
+) WITHOUT ROWID;
+
+-- Derived: the transitive closure of every ontology's edges (sub strictly below super),
+-- rebuilt by db/ontology whenever an ontology is added or removed. *_local are the
+-- local names, for namespace-less (JSON, CSV) types and plain-atom queries.
+CREATE TABLE class_closure(
+  super       TEXT NOT NULL,
+  sub         TEXT NOT NULL,
+  super_local TEXT NOT NULL,
+  sub_local   TEXT NOT NULL,
+  PRIMARY KEY (super, sub)
+) WITHOUT ROWID;
+CREATE INDEX class_closure_by_super_local ON class_closure(super_local, sub);
+CREATE INDEX class_closure_by_sub ON class_closure(sub, super);
+
+-- The xmlns prefixes the ingested OWL files declare (prefix -> namespace IRI).
+CREATE TABLE namespaces(
+  prefix      TEXT NOT NULL,
+  iri         TEXT NOT NULL,
+  episode_id  INTEGER REFERENCES episodes(id) ON DELETE CASCADE,
+  ontology_id INTEGER REFERENCES ontologies(id) ON DELETE CASCADE
+);
+CREATE INDEX namespaces_by_prefix ON namespaces(prefix);
+
+-- Every triple of the ingested OWL files (episode logs and ontologies), for
+-- placekb_rdf/3: s and p are IRIs or _:blank nodes; o is an IRI or blank node when
+-- o_type is NULL, else a literal's text with its datatype IRI ('' when it has none)
+-- and language ('' when it has none).
+CREATE TABLE rdf_triples(
+  episode_id  INTEGER REFERENCES episodes(id) ON DELETE CASCADE,
+  ontology_id INTEGER REFERENCES ontologies(id) ON DELETE CASCADE,
+  s      TEXT NOT NULL,
+  p      TEXT NOT NULL,
+  o      TEXT NOT NULL,
+  o_type TEXT,
+  o_lang TEXT
+);
+CREATE INDEX rdf_triples_by_s ON rdf_triples(s, p);
+CREATE INDEX rdf_triples_by_o ON rdf_triples(o, p);
+CREATE INDEX rdf_triples_by_p ON rdf_triples(p);
+CREATE INDEX rdf_triples_by_episode ON rdf_triples(episode_id);
+CREATE INDEX rdf_triples_by_ontology ON rdf_triples(ontology_id);
+CREATE INDEX events_by_type_iri ON events(type_iri);
+CREATE INDEX entities_by_class_iri ON entities(class_iri);
 )sql",
 };
 

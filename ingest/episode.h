@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "db/ontology.h"
+
 namespace placekb::ingest {
 
 struct Entity {
@@ -45,6 +47,9 @@ struct Episode {
   std::vector<Entity> entities;
   std::vector<Event> events;
   std::vector<std::pair<std::string, std::string>> sub_actions;  // parent, child
+  // OWL logs: the file's xmlns prefixes and every triple (placekb_rdf/3).
+  db::Prefixes prefixes;
+  std::vector<db::Triple> triples;
 };
 
 // The class of an entity that only the pose stream names: the id's prefix before the

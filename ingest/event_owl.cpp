@@ -27,12 +27,15 @@ namespace {
   X(raptor_free_parser)                  \
   X(raptor_free_uri)                     \
   X(raptor_free_world)                   \
+  X(raptor_namespace_get_prefix)         \
+  X(raptor_namespace_get_uri)            \
   X(raptor_new_parser)                   \
   X(raptor_new_uri)                      \
   X(raptor_new_world_internal)           \
   X(raptor_parser_get_locator)           \
   X(raptor_parser_parse_chunk)           \
   X(raptor_parser_parse_start)           \
+  X(raptor_parser_set_namespace_handler) \
   X(raptor_parser_set_option)            \
   X(raptor_parser_set_statement_handler) \
   X(raptor_uri_as_counted_string)        \
@@ -88,6 +91,7 @@ struct Subject {
   std::optional<std::string> task_context;
   std::vector<std::pair<std::string, int>> sub_actions;
   std::optional<std::string> experiment;
+  bool is_class = false;  // typed owl:Class / rdfs:Class or subject of rdfs:subClassOf
 };
 
 struct Collector {
@@ -95,6 +99,9 @@ struct Collector {
   std::vector<Subject> subjects;
   std::unordered_map<std::string, size_t> index;
   size_t statements = 0;
+  std::vector<db::Triple> triples;
+  db::Prefixes prefixes;
+  std::vector<std::pair<std::string, std::string>> subclass_edges;  // named only
   std::optional<std::pair<int, std::string>> error;  // line, message
   std::exception_ptr failure;
 
@@ -138,12 +145,38 @@ void on_statement(void* user, raptor_statement* st) {
   try {
     ++c->statements;
     std::string s = term_text(st->subject), p = term_text(st->predicate), o = term_text(st->object);
+    {
+      db::Triple t{s, p, o, std::nullopt, {}};
+      if (st->object && st->object->type == RAPTOR_TERM_TYPE_LITERAL) {
+        const auto& lit = st->object->value.literal;
+        t.o_type = "";
+        if (lit.datatype) {
+          size_t n = 0;
+          const unsigned char* d = raptor().raptor_uri_as_counted_string(lit.datatype, &n);
+          t.o_type->assign(reinterpret_cast<const char*>(d), n);
+        }
+        if (lit.language) {
+          t.o_lang.assign(reinterpret_cast<const char*>(lit.language), lit.language_len);
+        }
+      }
+      c->triples.push_back(std::move(t));
+    }
     std::string_view pl = local_name(p);
+    if (p == std::string(kRdfs) + "subClassOf") {
+      if (!starts_with(s, "_:")) {
+        c->subject(s).is_class = true;
+        if (!starts_with(o, "_:")) c->subclass_edges.emplace_back(s, o);
+      }
+      return;
+    }
     if (p == std::string(kRdf) + "type") {
       Subject& sub = c->subject(s);
       if (o == std::string(kOwl) + "NamedIndividual") return;
       if (starts_with(o, kOwl) || starts_with(o, kRdfs) || starts_with(o, kRdf)) {
         sub.schema = true;  // owl:Class, owl:ObjectProperty, owl:Ontology, rdf:Property...
+        if (o == std::string(kOwl) + "Class" || o == std::string(kRdfs) + "Class") {
+          sub.is_class = !starts_with(s, "_:");
+        }
         return;
       }
       sub.types.push_back(o);
@@ -164,6 +197,22 @@ void on_statement(void* user, raptor_statement* st) {
     } else if (pl == "experiment") {
       c->subject(s).experiment = o;
     }
+  } catch (...) {
+    c->failure = std::current_exception();
+  }
+}
+
+void on_namespace(void* user, raptor_namespace* ns) {
+  auto* c = static_cast<Collector*>(user);
+  if (c->failure) return;
+  try {
+    const unsigned char* prefix = raptor().raptor_namespace_get_prefix(ns);
+    raptor_uri* uri = raptor().raptor_namespace_get_uri(ns);
+    if (!prefix || !uri) return;
+    size_t n = 0;
+    const unsigned char* u = raptor().raptor_uri_as_counted_string(uri, &n);
+    c->prefixes.emplace_back(reinterpret_cast<const char*>(prefix),
+                             std::string(reinterpret_cast<const char*>(u), n));
   } catch (...) {
     c->failure = std::current_exception();
   }
@@ -213,7 +262,7 @@ std::string kind_for_class(std::string_view cls) {
   return "object";
 }
 
-Episode parse_event_owl(const std::string& path, std::string_view bytes, const std::string& id) {
+OwlDocument parse_owl(const std::string& path, std::string_view bytes, const std::string& id) {
   auto fail = [&](int line, const std::string& what) -> void {
     throw Error(Error::Kind::InvalidInput, line > 0
                                                ? fmt::format("{}: line {}: {}", path, line, what)
@@ -239,6 +288,7 @@ Episode parse_event_owl(const std::string& path, std::string_view bytes, const s
     raptor().raptor_parser_set_option(parser.get(), RAPTOR_OPTION_NO_FILE, nullptr, 1);
     c.parser = parser.get();
     raptor().raptor_parser_set_statement_handler(parser.get(), &c, &on_statement);
+    raptor().raptor_parser_set_namespace_handler(parser.get(), &c, &on_namespace);
     std::error_code ec;
     auto abs = std::filesystem::absolute(path, ec);
     unsigned char* base_str = raptor().raptor_uri_filename_to_uri_string(abs.string().c_str());
@@ -273,7 +323,33 @@ Episode parse_event_owl(const std::string& path, std::string_view bytes, const s
   }
   if (c.statements == 0) fail(0, "no RDF statements (expected an RDF/XML event log)");
 
-  Episode ep;
+  OwlDocument doc;
+  // An experiment individual makes an episode; without one, declared classes make an
+  // ontology (SPEC §1.2). A class declaration of UnrealExperiment is not an individual.
+  bool has_experiment = false, declares_classes = false;
+  for (const Subject& s : c.subjects) {
+    declares_classes = declares_classes || s.is_class;
+    if (s.schema || s.is_class) continue;
+    for (const auto& t : s.types) has_experiment = has_experiment || local_name(t) == "UnrealExperiment";
+  }
+  doc.has_experiment = has_experiment;
+  if (!has_experiment && declares_classes) {
+    db::Ontology o;
+    o.name = std::filesystem::path(path).filename().string();
+    o.path = path;
+    for (const Subject& s : c.subjects) {
+      if (s.is_class) o.classes.push_back(s.iri);
+    }
+    o.edges = std::move(c.subclass_edges);
+    o.prefixes = std::move(c.prefixes);
+    o.triples = std::move(c.triples);
+    doc.ontology = std::move(o);
+    return doc;
+  }
+  doc.episode.emplace();
+  Episode& ep = *doc.episode;
+  ep.prefixes = std::move(c.prefixes);
+  ep.triples = std::move(c.triples);
   ep.id = id;
   ep.name = id;
   auto is_time = [](const Subject& s) {
@@ -312,7 +388,7 @@ Episode parse_event_owl(const std::string& path, std::string_view bytes, const s
   };
   const Subject* experiment = nullptr;
   for (const Subject& s : c.subjects) {
-    if (s.schema || is_time(s)) continue;
+    if (s.schema || s.is_class || is_time(s)) continue;
     std::string type = s.types.empty() ? std::string(kOwl) + "Thing" : s.types.front();
     std::string_view tl = local_name(type);
     bool event = s.start || s.end || is_event_type(tl);
@@ -393,7 +469,18 @@ Episode parse_event_owl(const std::string& path, std::string_view bytes, const s
       ep.sub_actions.emplace_back(e.name, ep.events[ch->second].name);
     }
   }
-  return ep;
+  return doc;
+}
+
+Episode parse_event_owl(const std::string& path, std::string_view bytes, const std::string& id) {
+  OwlDocument d = parse_owl(path, bytes, id);
+  if (!d.episode) {
+    throw Error(Error::Kind::InvalidInput,
+                fmt::format("{}: an ontology, not an event log (it declares classes and has no "
+                            "knowrob:UnrealExperiment)",
+                            path));
+  }
+  return std::move(*d.episode);
 }
 
 }  // namespace placekb::ingest

@@ -22,12 +22,25 @@
 // Errors name the file and the line raptor2 reports, e.g. "u_0.owl: line 12: ...".
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 
+#include "db/ontology.h"
 #include "ingest/episode.h"
 
 namespace placekb::ingest {
+
+// An OWL file is an episode when it has a knowrob:UnrealExperiment individual; without
+// one, a file that declares classes (owl:Class, rdfs:subClassOf) is an ontology (its
+// named classes, its named rdfs:subClassOf edges, prefixes and triples; content_hash is
+// left to the caller); any other file is an episode as before (tests write fragments).
+struct OwlDocument {
+  std::optional<Episode> episode;
+  std::optional<db::Ontology> ontology;
+  bool has_experiment = false;
+};
+OwlDocument parse_owl(const std::string& path, std::string_view bytes, const std::string& id);
 
 // Throws Error(InvalidInput) for malformed XML/RDF and for events without times.
 Episode parse_event_owl(const std::string& path, std::string_view bytes, const std::string& id);

@@ -48,6 +48,7 @@ Classified classify(const fs::path& p) {
     return {Role::Raw, stem.substr(0, stem.size() - 8), fmt};
   }
   if (ext == ".json") return {Role::Lone, stem, LogFormat::LoneJson};
+  if (ext == ".owl") return {Role::Lone, stem, LogFormat::LoneOwl};
   return c;
 }
 
@@ -88,7 +89,7 @@ Discovery discover(const std::vector<std::string>& paths) {
   // (directory, id) -> candidate; lone JSONs only count where no named log has the id.
   std::map<std::pair<std::string, std::string>, Candidate> events;
   std::map<std::pair<std::string, std::string>, std::string> raws;
-  std::map<std::pair<std::string, std::string>, std::string> lones;
+  std::map<std::pair<std::string, std::string>, std::pair<std::string, LogFormat>> lones;
   for (const auto& p : ordered) {
     Classified c = classify(p);
     std::string dir = p.parent_path().string();
@@ -116,17 +117,22 @@ Discovery discover(const std::vector<std::string>& paths) {
         break;
       }
       case Role::Lone:
-        lones.emplace(key, p.string());
+        if (!lones.emplace(key, std::make_pair(p.string(), c.format)).second) {
+          out.skipped.push_back(fmt::format("{}: not a RobCoG log (a file of the same id '{}' "
+                                            "comes first)",
+                                            p.string(), c.id));
+        }
         break;
     }
   }
-  for (auto& [key, path] : lones) {
+  for (auto& [key, lone] : lones) {
+    const auto& [path, format] = lone;
     if (events.count(key)) {
       out.skipped.push_back(fmt::format(
           "{}: not a RobCoG log (episode id '{}' has a named event log)", path, key.second));
       continue;
     }
-    events.emplace(key, Candidate{key.second, path, LogFormat::LoneJson, {}});
+    events.emplace(key, Candidate{key.second, path, format, {}});
   }
   for (auto& [key, path] : raws) {
     auto it = events.find(key);

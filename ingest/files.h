@@ -15,7 +15,8 @@
 
 namespace placekb::ingest {
 
-enum class LogFormat { Json, Owl, LoneJson };
+// LoneOwl: any other *.owl, an ontology (SPEC §9) or an event log by its content.
+enum class LogFormat { Json, Owl, LoneJson, LoneOwl };
 
 struct Candidate {
   std::string id;

@@ -46,6 +46,7 @@ std::string read_file(const std::string& path) {
 // A parsed event log, ready for the writer.
 struct Parsed {
   bool skip = false;
+  std::optional<db::Ontology> ontology;  // an OWL file without an experiment (SPEC §9)
   std::string skip_reason;
   Episode ep;
   EpisodeSource src;
@@ -65,8 +66,19 @@ Parsed parse_candidate(const Candidate& c, const Options& opts) {
     }
   }
   std::string bytes = read_file(c.event_path);
-  if (c.format == LogFormat::Owl) {
-    p.ep = parse_event_owl(c.event_path, bytes, c.id);
+  if (c.format == LogFormat::Owl || c.format == LogFormat::LoneOwl) {
+    OwlDocument doc = parse_owl(c.event_path, bytes, c.id);
+    if (doc.ontology) {
+      p.ontology = std::move(doc.ontology);
+      p.ontology->content_hash = "xxh64:" + hex64(hash_bytes(bytes.data(), bytes.size()));
+      return p;
+    }
+    if (c.format == LogFormat::LoneOwl && !doc.has_experiment) {
+      p.skip = true;
+      p.skip_reason = "not a RobCoG log (an OWL file without an experiment or classes)";
+      return p;
+    }
+    p.ep = std::move(*doc.episode);
   } else {
     auto r = parse_event_json(c.event_path, bytes, c.id, c.format == LogFormat::LoneJson);
     if (!r.is_event_log) {
@@ -165,6 +177,15 @@ void write_episode(size_t i, const Candidate& c, const std::function<Parsed&()>&
       if (!c.raw_path.empty()) {
         report.skipped.push_back(fmt::format("{}: its event log was skipped", c.raw_path));
       }
+      return;
+    }
+    if (p.ontology) {
+      OntologyResult r;
+      r.name = p.ontology->name;
+      r.classes = p.ontology->classes.size();
+      r.status = db::store_ontology(writer.store(), *p.ontology, opts.replace);
+      report.ontologies.push_back(std::move(r));
+      poses.cancel();
       return;
     }
     name = p.ep.name;

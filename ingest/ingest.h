@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "db/ontology.h"
 #include "db/store.h"
 
 namespace placekb::ingest {
@@ -63,8 +64,16 @@ struct EpisodeResult {
   uint64_t entities = 0, events = 0, samples = 0;
 };
 
+// An ontology file (SPEC §9): its file name and named classes.
+struct OntologyResult {
+  std::string name;
+  db::OntologyStatus status = db::OntologyStatus::Added;
+  uint64_t classes = 0;
+};
+
 struct Report {
   std::vector<EpisodeResult> episodes;
+  std::vector<OntologyResult> ontologies;
   std::vector<std::string> skipped;  // files that are not RobCoG logs
 };
 

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "base/error.h"
+#include "db/ontology.h"
 #include "db/surfaces.h"
 #include "ingest/hash.h"
 
@@ -146,6 +147,9 @@ EpisodeResult::Status Writer::begin(const Episode& ep, const EpisodeSource& src,
   }
   for (const auto& [parent, child] : ep.sub_actions) {
     insert_sub_.bind_all(event_pk.at(parent), event_pk.at(child)).run();
+  }
+  if (!ep.triples.empty() || !ep.prefixes.empty()) {
+    db::store_episode_rdf(store_, current_.episode_id, ep.prefixes, ep.triples);
   }
   current_.entities = ep.entities.size();
   current_.events = ep.events.size();

@@ -50,6 +50,7 @@ class Writer {
   // Completes the episode begun last. raw_hash: the stream's hash, if it has one.
   EpisodeResult finish(std::optional<uint64_t> raw_hash);
   void abort();  // drops the episode begun last (per-episode transactions only)
+  const db::Store& store() const { return store_; }
 
  private:
   int64_t insert_entity(const Entity& en);  // the entities row of en in the current episode

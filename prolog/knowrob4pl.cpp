@@ -10,11 +10,17 @@
 // from (destroyed after the cursor) and which of its arguments were bound on entry
 // (pushed into SQL, so not unified again: a bound knowrob:'Bowl' matched class Bowl in
 // SQL).
-#include <array>
+#include <fmt/format.h>
 
+#include <array>
+#include <cmath>
+#include <cstdlib>
+
+#include "db/ontology.h"
 #include "prolog/pl_install.h"
 #include "prolog/pl_support.h"
 #include "prolog/store4pl.h"
+#include "reasoner/join.h"
 #include "reasoner/placements.h"
 #include "reasoner/query.h"
 
@@ -51,9 +57,9 @@ struct AtomCache {
 
 template <class C>
 struct Held {
-  template <class F>
-  Held(std::shared_ptr<Connection> c, const F& filter)
-      : conn(std::move(c)), cursor(conn->session, filter) {}
+  template <class... F>
+  explicit Held(std::shared_ptr<Connection> c, const F&... filter)
+      : conn(std::move(c)), cursor(conn->session, filter...) {}
   bool next() { return cursor.next(); }
   std::shared_ptr<Connection> conn;
   C cursor;
@@ -81,14 +87,123 @@ bool out_atom(const std::array<bool, 6>& b, term_t a0, int i, std::string_view s
   return b[i] || cache.unify(a0 + i, s);
 }
 
+// ---- names (SPEC §9) -------------------------------------------------------------------
+
+const functor_t& colon_functor() {
+  static const functor_t f = functor(":", 2);
+  return f;
+}
+
+// The local part of an IRI ("...#X" or ".../X"); other text unchanged.
+std::string strip_iri(std::string text) {
+  if (text.find("://") == std::string::npos) return text;
+  return std::string(db::iri_local_name(text));
+}
+
+// An instance, event or episode name: an atom or string (a full IRI gives its local
+// name), or Prefix:Local (log:'Bowl_10xN6').
+std::string get_name(term_t t) {
+  if (PL_is_functor(t, colon_functor())) {
+    term_t prefix = get_arg(1, t);
+    if (!PL_is_atom(prefix)) throw_type_error("atom", prefix);
+    return strip_iri(get_text(get_arg(2, t)));
+  }
+  return strip_iri(get_text(t));
+}
+std::optional<std::string> get_opt_name(term_t t) {
+  if (PL_is_variable(t)) return std::nullopt;
+  return get_name(t);
+}
+
+// The IRI Prefix:Local stands for, through the store's namespaces; "Prefix:Local" itself
+// when the prefix is unknown (an IRI no stored class has).
+std::string expand(const db::Store& store, const std::string& prefix, const std::string& local) {
+  auto ns = db::namespace_of(store, prefix);
+  return ns ? *ns + local : prefix + ":" + local;
+}
+
+// A type argument: a plain atom (by local name), Prefix:Local or a full IRI (exactly
+// that IRI), 'prefix:Local' in one atom as Prefix:Local when the prefix is known.
+reasoner::TypeRef get_class(const db::Store& store, term_t t) {
+  if (PL_is_functor(t, colon_functor())) {
+    term_t prefix = get_arg(1, t);
+    if (!PL_is_atom(prefix)) throw_type_error("atom", prefix);
+    std::string local = get_text(get_arg(2, t));
+    if (local.find("://") != std::string::npos) return reasoner::TypeRef(local);
+    return reasoner::TypeRef::of(expand(store, get_text(prefix), local), local);
+  }
+  require_bound(t);
+  if (!PL_is_atom(t) && !PL_is_string(t)) throw_type_error("type_name", t);
+  std::string text = get_text(t);
+  if (text.find("://") != std::string::npos) return reasoner::TypeRef(text);
+  if (auto colon = text.find(':'); colon != std::string::npos) {
+    std::string prefix = text.substr(0, colon), local = text.substr(colon + 1);
+    if (auto ns = db::namespace_of(store, prefix)) return reasoner::TypeRef::of(*ns + local, local);
+    return reasoner::TypeRef::of({}, local);
+  }
+  return reasoner::TypeRef::of({}, text);
+}
+std::optional<reasoner::TypeRef> get_opt_class(const db::Store& store, term_t t) {
+  if (PL_is_variable(t)) return std::nullopt;
+  return get_class(store, t);
+}
+
+// A time: a number, or a KnowRob timepoint name ('timepoint_40.054924', log:'timepoint_..'
+// or the full IRI). type_error(number, T) otherwise.
+std::optional<double> timepoint_seconds(std::string_view text) {
+  text = db::iri_local_name(text);
+  constexpr std::string_view kTp = "timepoint_";
+  if (text.substr(0, kTp.size()) != kTp) return std::nullopt;
+  text.remove_prefix(kTp.size());
+  if (text.empty()) return std::nullopt;
+  std::string digits(text);
+  char* end = nullptr;
+  double d = std::strtod(digits.c_str(), &end);
+  if (end != digits.c_str() + digits.size() || !std::isfinite(d)) return std::nullopt;
+  return d;
+}
+double get_time(term_t t) {
+  if (PL_is_number(t)) return get_number(t);
+  term_t text = t;
+  if (PL_is_functor(t, colon_functor())) text = get_arg(2, t);
+  char* chars = nullptr;
+  size_t len = 0;
+  if (PL_get_nchars(text, &len, &chars, CVT_ATOM | CVT_STRING | REP_UTF8)) {
+    if (auto d = timepoint_seconds(std::string_view(chars, len))) return *d;
+  }
+  return get_number(t);  // raises instantiation_error or type_error(number, T)
+}
+std::optional<double> get_opt_time(term_t t) {
+  if (PL_is_variable(t)) return std::nullopt;
+  return get_time(t);
+}
+
 // ---- KnowRob-style queries -----------------------------------------------------------
 
 // ep_inst(?Episode)
 foreign_t pl_ep_inst(term_t a0, int arity, control_t ctx) {
   using H = Held<reasoner::EpisodeCursor>;
   return nondet<H>(
-      ctx, [&] { return hold<reasoner::EpisodeCursor>(get_opt_text(a0), a0, arity); },
+      ctx, [&] { return hold<reasoner::EpisodeCursor>(get_opt_name(a0), a0, arity); },
       [&](H& h) { return out_atom(h.bound, a0, 0, h.cursor.name()); });
+}
+
+// ep_tag(?Episode, ?Tag): Tag is the episode's name (knowrob:experiment, u_0).
+foreign_t pl_ep_tag(term_t a0, int arity, control_t ctx) {
+  using H = Held<reasoner::EpisodeCursor>;
+  return nondet<H>(
+      ctx,
+      [&] {
+        auto ep = get_opt_name(a0);
+        auto tag = get_opt_text(a0 + 1);
+        auto h = std::make_unique<H>(connection(), ep, tag);
+        for (int i = 0; i < arity; ++i) h->bound[i] = bound(a0 + i);
+        return h;
+      },
+      [&](H& h) {
+        return out_atom(h.bound, a0, 0, h.cursor.name()) &&
+               out_atom(h.bound, a0, 1, h.cursor.name());
+      });
 }
 
 // ep_start_end_time(?Episode, ?Start, ?End)
@@ -97,9 +212,9 @@ foreign_t pl_ep_start_end_time(term_t a0, int arity, control_t ctx) {
   return nondet<H>(
       ctx,
       [&] {
-        get_opt_number(a0 + 1);  // type check
-        get_opt_number(a0 + 2);
-        return hold<reasoner::EpisodeCursor>(get_opt_text(a0), a0, arity);
+        get_opt_time(a0 + 1);  // type check
+        get_opt_time(a0 + 2);
+        return hold<reasoner::EpisodeCursor>(get_opt_name(a0), a0, arity);
       },
       [&](H& h) {
         return out_atom(h.bound, a0, 0, h.cursor.name()) &&
@@ -116,11 +231,11 @@ foreign_t pl_u_occurs(term_t a0, int arity, control_t ctx) {
       ctx,
       [&] {
         reasoner::EventFilter f;
-        f.episode = get_opt_text(a0);
-        f.event = get_opt_text(a0 + 1);
-        if (ti >= 0) f.type = get_opt_type(a0 + ti);
-        f.start = get_opt_number(a0 + si);
-        f.end = get_opt_number(a0 + si + 1);
+        f.episode = get_opt_name(a0);
+        f.event = get_opt_name(a0 + 1);
+        if (ti >= 0) f.type = get_opt_class(current_store(), a0 + ti);
+        f.start = get_opt_time(a0 + si);
+        f.end = get_opt_time(a0 + si + 1);
         return hold<reasoner::EventCursor>(f, a0, arity);
       },
       [&](H& h) {
@@ -132,6 +247,25 @@ foreign_t pl_u_occurs(term_t a0, int arity, control_t ctx) {
       });
 }
 
+// u_task_context(?Event, ?TaskContext)
+foreign_t pl_u_task_context(term_t a0, int arity, control_t ctx) {
+  using H = Held<reasoner::EventCursor>;
+  return nondet<H>(
+      ctx,
+      [&] {
+        reasoner::EventFilter f;
+        f.event = get_opt_name(a0);
+        f.task_context = get_opt_text(a0 + 1);
+        f.with_task_context = true;
+        f.include_experiment = true;
+        return hold<reasoner::EventCursor>(f, a0, arity);
+      },
+      [&](H& h) {
+        return out_atom(h.bound, a0, 0, h.cursor.name()) &&
+               out_atom(h.bound, a0, 1, h.cursor.task_context());
+      });
+}
+
 // event_type(?Event, ?Type)
 foreign_t pl_event_type(term_t a0, int arity, control_t ctx) {
   using H = Held<reasoner::TypeCursor>;
@@ -139,8 +273,8 @@ foreign_t pl_event_type(term_t a0, int arity, control_t ctx) {
       ctx,
       [&] {
         reasoner::TypeFilter f;
-        f.instance = get_opt_text(a0);
-        f.type = get_opt_type(a0 + 1);
+        f.instance = get_opt_name(a0);
+        f.type = get_opt_class(current_store(), a0 + 1);
         f.entities = false;
         return hold<reasoner::TypeCursor>(f, a0, arity);
       },
@@ -157,8 +291,8 @@ foreign_t pl_obj_type(term_t a0, int arity, control_t ctx) {
       ctx,
       [&] {
         reasoner::TypeFilter f;
-        f.instance = get_opt_text(a0);
-        f.type = get_opt_type(a0 + 1);
+        f.instance = get_opt_name(a0);
+        f.type = get_opt_class(current_store(), a0 + 1);
         return hold<reasoner::TypeCursor>(f, a0, arity);
       },
       [&](H& h) {
@@ -176,12 +310,12 @@ foreign_t pl_participant(term_t a0, int arity, control_t ctx) {
       [&] {
         reasoner::ParticipantFilter f;
         f.role = R;
-        f.event = get_opt_text(a0);
+        f.event = get_opt_name(a0);
         if (ByClass) {
           f.classes_only = true;
-          f.entity_class = get_opt_type(a0 + 1);
+          f.entity_class = get_opt_class(current_store(), a0 + 1);
         } else {
-          f.entity = get_opt_text(a0 + 1);
+          f.entity = get_opt_name(a0 + 1);
         }
         return hold<reasoner::ParticipantCursor>(f, a0, arity);
       },
@@ -192,21 +326,122 @@ foreign_t pl_participant(term_t a0, int arity, control_t ctx) {
       });
 }
 
-// in_contact(?Event, ?A, ?B)
+// objects_in_contact(?Event, ?A, ?B)
+foreign_t pl_objects_in_contact(term_t a0, int arity, control_t ctx) {
+  using H = Held<reasoner::ContactCursor>;
+  return nondet<H>(
+      ctx,
+      [&] {
+        reasoner::ContactFilter f;
+        f.event = get_opt_name(a0);
+        f.a = get_opt_name(a0 + 1);
+        f.b = get_opt_name(a0 + 2);
+        return hold<reasoner::ContactCursor>(f, a0, arity);
+      },
+      [&](H& h) {
+        return out_atom(h.bound, a0, 0, h.cursor.event()) &&
+               out_atom(h.bound, a0, 1, h.cursor.a()) && out_atom(h.bound, a0, 2, h.cursor.b());
+      });
+}
+
+// in_contact(?Event, ?TypeA, ?TypeB), knowrob_sim_games's: the classes of two objects
+// in contact.
 foreign_t pl_in_contact(term_t a0, int arity, control_t ctx) {
   using H = Held<reasoner::ContactCursor>;
   return nondet<H>(
       ctx,
       [&] {
         reasoner::ContactFilter f;
-        f.event = get_opt_text(a0);
-        f.a = get_opt_text(a0 + 1);
-        f.b = get_opt_text(a0 + 2);
+        f.event = get_opt_name(a0);
+        f.a_type = get_opt_class(current_store(), a0 + 1);
+        f.b_type = get_opt_class(current_store(), a0 + 2);
         return hold<reasoner::ContactCursor>(f, a0, arity);
       },
       [&](H& h) {
         return out_atom(h.bound, a0, 0, h.cursor.event()) &&
-               out_atom(h.bound, a0, 1, h.cursor.a()) && out_atom(h.bound, a0, 2, h.cursor.b());
+               out_atom(h.bound, a0, 1, h.cursor.a_class()) &&
+               out_atom(h.bound, a0, 2, h.cursor.b_class());
+      });
+}
+
+// owl_subclass_of(?Sub, ?Super)
+foreign_t pl_owl_subclass_of(term_t a0, int arity, control_t ctx) {
+  using H = Held<reasoner::SubclassCursor>;
+  return nondet<H>(
+      ctx,
+      [&] {
+        const auto& conn = connection();
+        auto sub = get_opt_class(conn->store, a0);
+        auto super = get_opt_class(conn->store, a0 + 1);
+        if (!sub && !super) throw_instantiation_error();
+        auto h = std::make_unique<H>(conn, sub, super);
+        for (int i = 0; i < arity; ++i) h->bound[i] = bound(a0 + i);
+        return h;
+      },
+      [&](H& h) {
+        return out_atom(h.bound, a0, 0, h.cursor.sub()) &&
+               out_atom(h.bound, a0, 1, h.cursor.super());
+      });
+}
+
+// A triple's subject, predicate or resource object: an IRI atom, a blank node, or
+// Prefix:Local expanded through the store's namespaces.
+std::optional<std::string> get_opt_resource(const db::Store& store, term_t t) {
+  if (PL_is_variable(t)) return std::nullopt;
+  if (PL_is_functor(t, colon_functor())) {
+    term_t prefix = get_arg(1, t);
+    if (!PL_is_atom(prefix)) throw_type_error("atom", prefix);
+    return expand(store, get_text(prefix), get_text(get_arg(2, t)));
+  }
+  if (!PL_is_atom(t)) throw_type_error("atom", t);
+  return get_text(t);
+}
+
+// '$placekb_triple'(?Graph, ?S, ?P, ?O): O is an atom (IRI or blank node) or
+// literal(type(Type, Text)), literal(lang(Lang, Text)), literal(Text).
+foreign_t pl_triple(term_t a0, int, control_t ctx) {
+  using H = Held<reasoner::TripleCursor>;
+  return nondet<H>(
+      ctx,
+      [&] {
+        const auto& conn = connection();
+        reasoner::TripleFilter f;
+        f.graph = get_opt_text(a0);
+        f.s = get_opt_resource(conn->store, a0 + 1);
+        f.p = get_opt_resource(conn->store, a0 + 2);
+        if (!PL_is_variable(a0 + 3)) {
+          if (PL_is_atom(a0 + 3) || PL_is_functor(a0 + 3, colon_functor())) {
+            f.o = get_opt_resource(conn->store, a0 + 3);
+            f.o_is_resource = true;
+          }
+        }
+        auto h = std::make_unique<H>(conn, f);
+        for (int i = 0; i < 3; ++i) h->bound[i] = bound(a0 + i);
+        h->bound[3] = f.o.has_value();
+        return h;
+      },
+      [&](H& h) {
+        static const functor_t f_literal = functor("literal", 1), f_type = functor("type", 2),
+                               f_lang = functor("lang", 2);
+        const auto& c = h.cursor;
+        if (!(h.bound[0] || unify_atom(a0, c.graph())) || !out_atom(h.bound, a0, 1, c.s()) ||
+            !out_atom(h.bound, a0, 2, c.p())) {
+          return false;
+        }
+        if (h.bound[3]) return true;
+        if (!c.literal()) return unify_atom(a0 + 3, c.o());
+        term_t lit = PL_new_term_ref(), inner = PL_new_term_ref(), text = PL_new_term_ref();
+        if (!unify_atom(text, c.o())) return false;
+        if (!c.o_type().empty() || !c.o_lang().empty()) {
+          term_t tag = PL_new_term_ref();
+          const bool typed = !c.o_type().empty();
+          if (!unify_atom(tag, typed ? c.o_type() : c.o_lang())) return false;
+          if (!check(PL_cons_functor(inner, typed ? f_type : f_lang, tag, text))) return false;
+        } else {
+          if (!check(PL_put_term(inner, text))) return false;
+        }
+        if (!check(PL_cons_functor(lit, f_literal, inner))) return false;
+        return check(PL_unify(a0 + 3, lit));
       });
 }
 
@@ -230,10 +465,138 @@ foreign_t pl_supported_by(term_t a0, int arity, control_t ctx) {
       });
 }
 
+// '$placekb_join'(+Goals): a conjunction of KnowRob predicates as one SQL join
+// (reasoner/join.h); placekb.pl's goal expansion decides which conjunctions qualify.
+struct JoinHeld {
+  std::shared_ptr<Connection> conn;
+  std::optional<reasoner::JoinCursor> cursor;
+  std::vector<std::pair<int, int>> var_pos;  // by variable id: (goal, argument) of its first use
+  AtomCache cache;
+  bool next() { return cursor->next(); }
+};
+
+reasoner::JoinGoal::Kind join_kind(atom_t name, size_t arity, std::string& op) {
+  using K = reasoner::JoinGoal::Kind;
+  const char* n = PL_atom_chars(name);
+  std::string_view v(n ? n : "");
+  if (v == "u_occurs" && (arity == 4 || arity == 5)) return K::Occurs;
+  if ((v == "event_type" || v == "obj_type") && arity == 2) return K::EventType;
+  if (v == "acted_on" && arity == 2) return K::ActedOn;
+  if ((v == "object_acted_on" || v == "u_acted_on") && arity == 2) return K::ObjectActedOn;
+  if (arity == 2 && (v == "<" || v == "=<" || v == ">" || v == ">=" || v == "=:=" || v == "=\\=")) {
+    op.assign(v);
+    return K::Compare;
+  }
+  throw Error(Error::Kind::InvalidArgument, fmt::format("not a placekb join goal: {}/{}", v, arity));
+}
+
+// What argument i of a goal of kind k holds when it is bound.
+enum class ArgKind { Name, Type, Time, Number };
+ArgKind join_arg_kind(reasoner::JoinGoal::Kind k, size_t arity, size_t i) {
+  using K = reasoner::JoinGoal::Kind;
+  switch (k) {
+    case K::Occurs:
+      if (i < 2) return ArgKind::Name;
+      if (arity == 5 && i == 2) return ArgKind::Type;
+      return ArgKind::Time;
+    case K::EventType:
+    case K::ActedOn:
+      return i == 0 ? ArgKind::Name : ArgKind::Type;
+    case K::ObjectActedOn:
+      return ArgKind::Name;
+    case K::Compare:
+      return ArgKind::Number;
+  }
+  return ArgKind::Name;
+}
+
+foreign_t pl_join(term_t a0, int, control_t ctx) {
+  return nondet<JoinHeld>(
+      ctx,
+      [&] {
+        auto h = std::make_unique<JoinHeld>();
+        h->conn = connection();
+        std::vector<reasoner::JoinGoal> goals;
+        std::vector<term_t> vars;  // the distinct unbound variables, by id
+        int gi = 0;
+        for_each_element(a0, [&](term_t goal) {
+          atom_t name = 0;
+          size_t arity = 0;
+          if (!PL_get_name_arity(goal, &name, &arity)) throw_type_error("callable", goal);
+          reasoner::JoinGoal g;
+          g.kind = join_kind(name, arity, g.op);
+          for (size_t i = 0; i < arity; ++i) {
+            term_t arg = PL_new_term_ref();
+            _PL_get_arg(i + 1, goal, arg);
+            reasoner::JoinTerm t;
+            if (PL_is_variable(arg)) {
+              size_t id = 0;
+              while (id < vars.size() && PL_compare(vars[id], arg) != 0) ++id;
+              if (id == vars.size()) {
+                vars.push_back(arg);
+                h->var_pos.emplace_back(gi, static_cast<int>(i));
+              }
+              t.var = static_cast<int>(id);
+            } else {
+              switch (join_arg_kind(g.kind, arity, i)) {
+                case ArgKind::Name:
+                  t.text = get_name(arg);
+                  break;
+                case ArgKind::Type:
+                  t.type = get_class(h->conn->store, arg);
+                  break;
+                case ArgKind::Time:
+                  t.number = get_time(arg);
+                  break;
+                case ArgKind::Number:
+                  t.number = get_number(arg);
+                  break;
+              }
+            }
+            g.args.push_back(std::move(t));
+          }
+          goals.push_back(std::move(g));
+          ++gi;
+        });
+        h->cursor.emplace(h->conn->session, goals);
+        return h;
+      },
+      [&](JoinHeld& h) {
+        // The variables' term references, found again from their first positions.
+        term_t list = PL_copy_term_ref(a0);
+        term_t head = PL_new_term_ref();
+        std::vector<term_t> goal_refs;
+        while (PL_get_list(list, head, list)) goal_refs.push_back(PL_copy_term_ref(head));
+        term_t arg = PL_new_term_ref();
+        for (const auto& o : h.cursor->outputs()) {
+          const auto& [g, i] = h.var_pos[static_cast<size_t>(o.var)];
+          _PL_get_arg(static_cast<size_t>(i) + 1, goal_refs[static_cast<size_t>(g)], arg);
+          bool ok = o.kind == reasoner::JoinCursor::Out::Text
+                        ? (o.column == 0 ? h.cache.unify(arg, h.cursor->text(o.column))
+                                         : unify_atom(arg, h.cursor->text(o.column)))
+                        : unify_opt_float(arg, h.cursor->real(o.column));
+          if (!ok) return false;
+        }
+        return true;
+      });
+}
+
+// '$placekb_ontologies'(-Names): the file names of the stored ontologies, in ingest order.
+foreign_t pl_ontologies(term_t a0, int, control_t ctx) {
+  return guarded(ctx, [&] {
+    term_t list = PL_copy_term_ref(a0);
+    term_t head = PL_new_term_ref();
+    for (const auto& o : db::list_ontologies(current_store())) {
+      if (!check(PL_unify_list(list, head, list)) || !unify_atom(head, o.name)) return false;
+    }
+    return check(PL_unify_nil(list));
+  });
+}
+
 // Resolves (Episode, Actor) for actor_pose/actor_traj, with ISO existence errors.
 int64_t actor_pk(Connection& c, term_t ep, term_t actor) {
-  std::string e = get_text(ep);
-  std::string a = get_text(actor);
+  std::string e = get_name(ep);
+  std::string a = get_name(actor);
   auto l = c.poses.lookup(e, a);
   if (!l.episode_found) throw_existence_error("episode", ep);
   if (!l.pk) throw_existence_error("actor", actor);
@@ -249,7 +612,7 @@ bool unify_pose(term_t t, const db::PoseSample& s) {
 foreign_t pl_actor_pose(term_t a0, int, control_t ctx) {
   return guarded(ctx, [&] {
     const auto& conn = connection();
-    double t = get_number(a0 + 2);
+    double t = get_time(a0 + 2);
     int64_t pk = actor_pk(*conn, a0, a0 + 1);
     auto s = conn->poses.at(pk, t);
     return s && unify_pose(a0 + 3, *s);
@@ -260,8 +623,8 @@ foreign_t pl_actor_pose(term_t a0, int, control_t ctx) {
 foreign_t pl_actor_traj(term_t a0, int, control_t ctx) {
   return guarded(ctx, [&] {
     const auto& conn = connection();
-    double start = get_number(a0 + 2);
-    double end = get_number(a0 + 3);
+    double start = get_time(a0 + 2);
+    double end = get_time(a0 + 3);
     double dt = get_number(a0 + 4);
     if (!(dt > 0)) throw_domain_error("positive_number", a0 + 4);
     int64_t pk = actor_pk(*conn, a0, a0 + 1);
@@ -351,6 +714,14 @@ void install_knowrob() {
       {"object_acted_on", 2, pl_participant<R::ObjectActedOn, false>, kNondet},
       {"performed_by", 2, pl_participant<R::PerformedBy, false>, kNondet},
       {"in_contact", 3, pl_in_contact, kNondet},
+      {"objects_in_contact", 3, pl_objects_in_contact, kNondet},
+      {"ep_tag", 2, pl_ep_tag, kNondet},
+      {"u_task_context", 2, pl_u_task_context, kNondet},
+      {"u_acted_on", 2, pl_participant<R::ObjectActedOn, false>, kNondet},
+      {"owl_subclass_of", 2, pl_owl_subclass_of, kNondet},
+      {"$placekb_triple", 4, pl_triple, kNondet},
+      {"$placekb_ontologies", 1, pl_ontologies, kDet},
+      {"$placekb_join", 1, pl_join, kNondet},
       {"supported_by", 4, pl_supported_by, kNondet},
       {"actor_pose", 4, pl_actor_pose, kDet},
       {"actor_traj", 6, pl_actor_traj, kDet},

@@ -18,10 +18,33 @@
             acted_on/2,                 % ?Event, ?ObjectType
             object_acted_on/2,          % ?Event, ?Object
             performed_by/2,             % ?Event, ?Agent
-            in_contact/3,               % ?Event, ?A, ?B
+            in_contact/3,               % ?Event, ?TypeA, ?TypeB
+            objects_in_contact/3,       % ?Event, ?A, ?B
+            only_in_contact/3,          % ?Event, ?TypeA, ?TypeB
             supported_by/4,             % ?Object, ?Surface, ?Start, ?End
             actor_pose/4,               % +Episode, +Actor, +Time, -Pose
             actor_traj/6,               % +Episode, +Actor, +Start, +End, +DT, -Poses
+            u_occurs/2,                 % ?Episode, ?Event
+            u_acted_on/2,               % ?Event, ?Object
+            u_task_context/2,           % ?Event, ?TaskContext
+            ep_tag/2,                   % ?Episode, ?Tag
+            u_inst_name/2,              % ?Class, ?Name
+            owl_subclass_of/2,          % ?Sub, ?Super
+            % KnowRob temporal.pl / comp_temporal
+            time_term/2,                % +Time, -Seconds
+            time_between/3,             % +T, +T0, +T1
+            time_between/2,             % +T, +Interval
+            interval/2,                 % ?I, ?Interval
+            interval_start/2,           % ?I, ?Start
+            interval_end/2,             % ?I, ?End
+            interval_before/2,          % ?I0, ?I1
+            interval_after/2,           % ?I0, ?I1
+            interval_during/2,          % ?I0, ?I1
+            interval_overlaps/2,        % ?I0, ?I1
+            comp_duration/2,            % ?I, -Duration
+            % triples of the ingested OWL files
+            placekb_rdf/3,              % ?S, ?P, ?O
+            placekb_rdf_export/1,       % +Episode
             % placements and learned knowledge
             placement/6,                % ?Episode, ?Object, ?Type, -Storage, -Destination, ?Arm
             placekb_learn/1,            % +Options
@@ -61,11 +84,26 @@ Conventions:
 
   - Episodes are atoms holding the episode's name (`u_0`); events and entities are
     atoms holding their log names (`'GraspingSomething_n58J'`, `'Bowl_2Ngr'`).
-  - Type arguments are *accepted* as `'GraspingSomething'`, `knowrob:'GraspingSomething'`
-    (any prefix), `'knowrob:GraspingSomething'` or the full IRI
-    `'http://knowrob.org/kb/knowrob.owl#GraspingSomething'`. Types are *returned* as
-    the local name atom, `'GraspingSomething'`. A bound argument is matched in SQL
-    and is not unified again, so `event_type(Ev, knowrob:'GraspingSomething')` works.
+  - Type arguments of the KnowRob predicates (SPEC §9): a prefixed name
+    `knowrob:'GraspingSomething'` or a full IRI matches exactly that class (so
+    `knowrob_u:'TouchingSituation'` matches nothing in logs that use knowrob_sim:);
+    a plain atom `'GraspingSomething'` matches by local name. Prefixes are those the
+    ingested OWL files declare, then SWI-Prolog's and KnowRob's usual ones (knowrob,
+    knowrob_sim, knowrob_u, log). Types without a namespace (JSON, CSV logs) match by
+    local name whatever the prefix. With ontologies ingested (`placekb ingest
+    knowrob.owl`), a *bound* type also matches its subclasses, as rdfs_individual_of/2;
+    an *unbound* type enumerates the one asserted type of each instance. Types are
+    *returned* as the local name atom, `'GraspingSomething'`. A bound argument is
+    matched in SQL and is not unified again.
+  - Instances and events are accepted as local names (`'Bowl_10xN6'`), `log:'Bowl_10xN6'`
+    or full IRIs, and returned as local names. An episode argument accepts the
+    episode's name (`u_0`) or its experiment individual (`'UnrealExperiment_xRyo'`, in
+    any of those forms); episodes are returned as names.
+  - Times are accepted as seconds or KnowRob timepoint names (`'timepoint_40.054924'`,
+    `log:'timepoint_40.054924'` or the IRI) and returned as seconds.
+  - Conjunctions of these predicates written in a file (or given to `placekb query`)
+    are compiled by goal expansion into one SQL join where they can be (see
+    placekb_join/2 below); the answers are the same as goal by goal.
   - Times are floats in seconds. A missing value (an event without end time, a
     placement without surface or pose, CSV rows without episode or object) is the
     atom `'NIL'`, the thesis CSV's convention.
@@ -271,10 +309,29 @@ placekb_ingest(PathOrList, Options) :-
 %!  object_acted_on(?Event, ?Object) is nondet.
 %!  performed_by(?Event, ?Agent) is nondet.
 
-%!  in_contact(?Event, ?A, ?B) is nondet.
+%!  in_contact(?Event, ?TypeA, ?TypeB) is nondet.
 %
-%   A and B are in contact during Event (inContact); symmetric, so each pair appears
-%   in both orders.
+%   knowrob_sim_games's in_contact/3: two distinct objects in contact during Event
+%   (inContact) are of TypeA and TypeB (classes, matched as type arguments are).
+%   Symmetric: one answer per ordered pair of the event's inContact objects, so with
+%   subclass matching an event can come twice. (Before SPEC §9 this took the objects
+%   themselves: that is objects_in_contact/3 now.)
+
+%!  objects_in_contact(?Event, ?A, ?B) is nondet.
+%
+%   A and B (instances) are in contact during Event; each pair in both orders.
+
+%!  only_in_contact(?Event, ?TypeA, ?TypeB) is nondet.
+%
+%   As knowrob_sim_games documents it ("Obj 1 is only in contact with Obj 2"): in Event,
+%   an object of TypeA touches exactly one other object, and that object is of TypeB.
+%   Event may be unbound (enumerated). One answer per such object of TypeA.
+
+only_in_contact(Ev, TypeA, TypeB) :-
+    objects_in_contact(Ev, A, B),
+    \+ ( objects_in_contact(Ev, A, C), C \== B ),
+    obj_type(A, TypeA),
+    obj_type(B, TypeB).
 
 %!  supported_by(?Object, ?Surface, ?Start, ?End) is nondet.
 %
@@ -282,7 +339,9 @@ placekb_ingest(PathOrList, Options) :-
 
 %!  actor_pose(+Episode, +Actor, +Time, -Pose) is semidet.
 %
-%   Pose = [X,Y,Z,QX,QY,QZ,QW] is the latest pose sample of Actor at or before Time.
+%   Pose = [X,Y,Z,QX,QY,QZ,QW] is the latest pose sample of Actor at or before Time
+%   (seconds or a timepoint name, as u_occurs/4 of KnowRob returns them; KnowRob's Java
+%   returns w first, placekb keeps CRAM's order).
 %   Fails when Actor has no sample by Time; existence_error(episode, Episode) or
 %   existence_error(actor, Actor) for unknown names.
 
@@ -292,11 +351,356 @@ placekb_ingest(PathOrList, Options) :-
 %   each the pose at T in the sense of actor_pose/4; times before Actor's first sample
 %   are left out. domain_error(positive_number, DT) unless DT > 0.
 
+%!  u_occurs(?Episode, ?Event) is nondet.
+%
+%   Event occurs in Episode (knowrob_robcog's subAction form).
+
+u_occurs(Episode, Event) :-
+    u_occurs(Episode, Event, _, _).
+
+%!  u_acted_on(?Event, ?Object) is nondet.
+%
+%   The instance Event acts on (objectActedOn); the same as object_acted_on/2.
+
+%!  u_task_context(?Event, ?TaskContext) is nondet.
+%
+%   TaskContext is the atom the log gives Event as knowrob:taskContext
+%   ('Grasp_Bowl_10xN6', 'Contact-Sink_10pWA5-Spoon_417eUt').
+
+%!  ep_tag(?Episode, ?Tag) is nondet.
+%
+%   Tag is the name of Episode (knowrob:experiment in OWL logs, u_0). Episode may be
+%   given as its name or its experiment individual; unbound it is the name, as from
+%   ep_inst/1.
+
+%!  u_inst_name(?Class, ?Name) is nondet.
+%
+%   Name is the local name of an instance of Class (the name actor_pose/4 takes).
+
+u_inst_name(Class, Name) :-
+    obj_type(Name, Class).
+
+%!  owl_subclass_of(?Sub, ?Super) is nondet.
+%
+%   Sub is Super or below it in the ingested ontologies (reflexive, transitive over
+%   named rdfs:subClassOf; restriction classes and owl:equivalentClass are not
+%   followed). At least one argument must be bound (instantiation_error otherwise).
+%   Answers are local names.
+
+% ---- temporal.pl (KnowRob kinetic knowrob_common) -----------------------------------
+
+%!  time_term(+Time, -Seconds) is semidet.
+%
+%   Seconds of a number, a timepoint name ('timepoint_40.054924', log:'timepoint_..',
+%   the IRI) or an atom that reads as a number; a list [B,E] or [B] is returned as is.
+%   Fails for anything else (KnowRob would return it unparsed).
+
+time_term(T, _) :-
+    var(T), !, fail.
+time_term(T, T) :-
+    number(T), !.
+time_term(T, T) :-
+    is_list(T), T = [_|_], maplist(number, T), !.
+time_term(T, S) :-
+    timepoint_seconds(T, S), !.
+time_term(T, S) :-
+    atom(T),
+    catch(atom_number(T, S), _, fail).
+
+timepoint_seconds(_:T, S) :- !,
+    timepoint_seconds(T, S).
+timepoint_seconds(T, S) :-
+    ( atom(T) ; string(T) ), !,
+    atomic_list_concat(Parts, timepoint_, T),
+    Parts = [_, _|_],
+    last(Parts, Text),
+    Text \== '',
+    catch(atom_number(Text, S), _, fail),
+    number(S).
+
+%!  time_between(+T, +T0, +T1) is semidet.
+%!  time_between(+T, +Interval) is semidet.
+%
+%   T0 =< T =< T1 (inclusive). Each is seconds or a timepoint name; T may be an interval
+%   [B,E] (both ends in range) or an event, whose interval must lie in range.
+%   time_between(T, [B,E]) is time_between(T, B, E); time_between(T, [B]) is T >= B.
+%   instantiation_error for an unbound T (KnowRob loops there).
+
+time_between(T, T0, T1) :-
+    must_be(nonvar, T),
+    time_value(T0, Lo, start),
+    time_value(T1, Hi, end),
+    (   time_term(T, V), number(V)
+    ->  Lo =< V, V =< Hi
+    ;   interval(T, [B|R])
+    ->  Lo =< B, B =< Hi,
+        ( R = [E] -> Lo =< E, E =< Hi ; true )
+    ), !.
+
+time_between(T, [T0, T1]) :- !,
+    time_between(T, T0, T1).
+time_between(T, [T0]) :- !,
+    must_be(nonvar, T),
+    time_value(T0, Lo, start),
+    (   time_term(T, V), number(V) -> V >= Lo
+    ;   interval(T, [B|_]) -> B >= Lo
+    ), !.
+
+% A bound of time_between/3: seconds, or the start (end) of an interval.
+time_value(T, V, Which) :-
+    must_be(nonvar, T),
+    (   time_term(T, V0), number(V0)
+    ->  V = V0
+    ;   interval(T, I)
+    ->  ( Which == start -> I = [V|_] ; last(I, V) )
+    ).
+
+%!  interval(?I, ?Interval) is nondet.
+%
+%   Interval is [Start, End] (or [Start] when open) of I: a list is itself, a number or
+%   timepoint name T is [T, T], an event or an episode (any accepted name form) its
+%   logged span. With I unbound, enumerates every event (the experiments included).
+
+interval(I, Interval) :-
+    var(I), !,
+    (   u_occurs(_, I, S, E)
+    ;   event_type(I, 'UnrealExperiment'),
+        ep_start_end_time(I, S, E)
+    ),
+    Interval = [S, E].
+interval(I, I) :-
+    is_list(I), !.
+interval(I, [I, I]) :-
+    number(I), !.
+interval(I, [T, T]) :-
+    timepoint_seconds(I, T), !.
+interval(I, Interval) :-
+    (   u_occurs(_, I, S, E)
+    ->  true
+    ;   ep_start_end_time(I, S, E)
+    ->  true
+    ),
+    !,
+    Interval = [S, E].
+
+%!  interval_start(?I, ?Start) is nondet.
+%!  interval_end(?I, ?End) is nondet.
+%
+%   The first (last) element of interval/2; interval_end/2 fails for an open interval.
+
+interval_start(I, S) :-
+    interval(I, [S|_]).
+interval_end(I, E) :-
+    interval(I, [_, E]).
+
+%!  interval_before(?I0, ?I1) is nondet.
+%!  interval_after(?I0, ?I1) is nondet.
+%
+%   I0 ends strictly before I1 starts (after: I0 starts strictly after I1 ends).
+
+interval_before(I0, I1) :-
+    interval(I0, [_, E0]),
+    interval(I1, [B1|_]),
+    E0 < B1.
+interval_after(I0, I1) :-
+    interval(I0, [B0|_]),
+    interval(I1, [_, E1]),
+    B0 > E1.
+
+%!  interval_during(?I0, ?I1) is nondet.
+%
+%   I0 lies inside I1, inclusive: a time T during I1 when B1 =< T (=< E1 if I1 is
+%   closed); an interval when B1 =< B0 and, if I1 is closed, I0 is closed and E0 =< E1.
+
+interval_during(I0, I1) :-
+    nonvar(I0), time_term(I0, T), number(T), !,
+    interval(I1, [B1|R1]),
+    B1 =< T,
+    ( R1 = [E1] -> T =< E1 ; true ).
+interval_during(I0, I1) :-
+    interval(I0, [B0|R0]),
+    interval(I1, [B1|R1]),
+    B1 =< B0,
+    ( R1 = [E1] -> R0 = [E0], E0 =< E1 ; true ).
+
+%!  interval_overlaps(?I0, ?I1) is nondet.
+%
+%   The kinetic temporal.pl relation: the intervals intersect, endpoints included
+%   (B0 =< E1 and E0 >= B1); symmetric. An open interval [B] reaches to infinity.
+
+interval_overlaps(I0, I1) :-
+    interval(I0, [B0|R0]),
+    interval(I1, [B1|R1]),
+    (   R0 = [E0], R1 = [E1] -> B0 =< E1, E0 >= B1
+    ;   R0 = [E0] -> B1 < E0
+    ;   R1 = [E1] -> B0 < E1
+    ;   true
+    ).
+
+%!  comp_duration(?I, -Duration) is nondet.
+%
+%   Duration is End - Start of interval/2 (comp_temporal's comp_duration/2).
+
+comp_duration(I, D) :-
+    interval(I, [S, E]),
+    D is E - S.
+
+% ---- triples ------------------------------------------------------------------------
+
+%!  placekb_rdf(?S, ?P, ?O) is nondet.
+%
+%   A triple of an ingested OWL file (episode log or ontology), as rdf/3 of semweb
+%   gives it: S and P are full IRIs (or '_:' blank nodes), O an IRI atom or
+%   literal(type(Datatype, Text)), literal(lang(Lang, Text)) or literal(Text). Bound
+%   arguments may be written Prefix:Local. A triple in several files is one answer.
+%   Answers are in no particular order.
+
+placekb_rdf(S, P, O) :-
+    '$placekb_triple'(_, S, P, O).
+
+%!  placekb_rdf_export(+Episode) is det.
+%
+%   Loads the triples of Episode's OWL log into semweb's rdf_db (graph: the episode's
+%   name), and those of every ingested ontology (graph: its file name) unless that
+%   graph is loaded, so that KnowRob's own rdf_has-based code runs on them. Episode is
+%   any form an episode argument accepts; existence_error for an unknown one.
+
+placekb_rdf_export(Episode) :-
+    must_be(nonvar, Episode),
+    (   ep_tag(Episode, Name)
+    ->  true
+    ;   existence_error(placekb_episode, Episode)
+    ),
+    use_module(library(semweb/rdf_db), []),
+    forall('$placekb_triple'(Name, S, P, O),
+           rdf_db:rdf_assert(S, P, O, Name)),
+    '$placekb_ontologies'(Ontologies),
+    forall(( member(G, Ontologies), \+ rdf_db:rdf_graph(G) ),
+           forall('$placekb_triple'(G, S, P, O),
+                  rdf_db:rdf_assert(S, P, O, G))).
+
 %!  placement(?Episode, ?Object, ?Type, -Storage, -Destination, ?Arm) is nondet.
 %
 %   One extracted (or CSV-imported) placement: Storage = storage(Surface, X, Y, Yaw),
 %   Destination = destination(Surface, X, Y, Yaw) in the map frame, Arm is 'LEFT' or
 %   'RIGHT'. Missing values are 'NIL'. Type may be a VR type or an alias (bowl).
+
+% ---- conjunctions as one SQL join ---------------------------------------------------
+
+%!  placekb_join(+Conjunction, -Goal) is semidet.
+%
+%   Goal runs Conjunction as one SQL join when it is a conjunction that starts with at
+%   least two of: u_occurs/4,5, event_type/2 and obj_type/2 on an event of an earlier
+%   u_occurs, acted_on/2 with a bound type on such an event, object_acted_on/2 and
+%   u_acted_on/2 on one, comparisons (<, =<, >, >=, =:=, =\=) between times of earlier
+%   u_occurs goals or numbers, and ep_inst(E) for the episode variable of a later
+%   u_occurs; Goal is '$placekb_join'(Goals) followed by the rest of the conjunction.
+%   Clauses written in a file and goals given to `placekb query` get this by goal
+%   expansion (user:goal_expansion/2), wherever these predicates are imported from
+%   library(placekb); set the flag placekb_join to false to turn it off. The answers are
+%   those of the conjunction, in its order, with two exceptions: acted_on/2 counts as one
+%   answer per event (not one per distinct matching class of its objects), and an event
+%   name shared by two episodes is not matched across them.
+
+placekb_join(Conj, Goal) :-
+    conj_goals(Conj, Goals),
+    join_prefix(Goals, [], [], Join, Rest),
+    exclude(==(skip), Join, Compiled),
+    Compiled = [_|_],
+    length(Join, N), N >= 2,
+    (   Rest == []
+    ->  Goal = placekb:'$placekb_join'(Compiled)
+    ;   goals_conj(Rest, RestConj),
+        Goal = (placekb:'$placekb_join'(Compiled), RestConj)
+    ).
+
+conj_goals(Conj, Goals) :-
+    nonvar(Conj), Conj = (A, B), !,
+    conj_goals(A, GA),
+    conj_goals(B, GB),
+    append(GA, GB, Goals).
+conj_goals(G, [G]).
+
+goals_conj([G], G) :- !.
+goals_conj([G|Gs], (G, C)) :- goals_conj(Gs, C).
+
+% join_prefix(+Goals, +Roles0, +Events0, -Join, -Rest): Roles are Var-Role pairs of the
+% variables seen, Events the event arguments of the u_occurs goals so far.
+join_prefix([G|Gs], Roles0, Events0, [J|Js], Rest) :-
+    join_goal(G, Gs, Roles0, Roles, Events0, Events, J), !,
+    join_prefix(Gs, Roles, Events, Js, Rest).
+join_prefix(Rest, _, _, [], Rest).
+
+join_goal(G, _, _, _, _, _, _) :- var(G), !, fail.
+join_goal(ep_inst(E), Later, R, R, Ev, Ev, skip) :-
+    var(E), \+ role_of(E, R, _),
+    member(U, Later), occurs_goal(U, E0, _, _, _, _), E0 == E, !.
+join_goal(G, _, R0, R, Ev0, [V|Ev0], G) :-
+    occurs_goal(G, E, V, Ty, S, T), !,
+    join_arg(E, episode, R0, R1),
+    join_arg(V, event, R1, R2),
+    ( Ty == none -> R3 = R2 ; type_arg(Ty, R2, R3) ),
+    join_arg(S, time, R3, R4),
+    join_arg(T, time, R4, R).
+join_goal(G, _, R0, R, Ev, Ev, G) :-
+    ( G = event_type(V, Ty) ; G = obj_type(V, Ty) ), !,
+    known_event(V, Ev),
+    type_arg(Ty, R0, R).
+join_goal(acted_on(V, Ty), _, R, R, Ev, Ev, acted_on(V, Ty)) :- !,
+    known_event(V, Ev),
+    ground(Ty), type_term(Ty).
+join_goal(G, _, R0, R, Ev, Ev, G) :-
+    ( G = object_acted_on(V, O) ; G = u_acted_on(V, O) ), !,
+    known_event(V, Ev),
+    join_arg(O, object, R0, R).
+join_goal(G, _, R, R, Ev, Ev, G) :-
+    compound(G), compound_name_arity(G, Op, 2),
+    memberchk(Op, [<, =<, >, >=, =:=, =\=]), !,
+    G =.. [_, A, B],
+    time_operand(A, R), time_operand(B, R).
+
+occurs_goal(u_occurs(E, V, S, T), E, V, none, S, T).
+occurs_goal(u_occurs(E, V, Ty, S, T), E, V, Ty, S, T).
+
+known_event(V, Events) :-
+    member(E, Events), E == V, !.
+
+type_arg(Ty, R0, R) :-
+    (   var(Ty) -> join_arg(Ty, type, R0, R)
+    ;   ground(Ty), type_term(Ty), R = R0
+    ).
+
+type_term(A) :- atom(A), !.
+type_term(P:L) :- atom(P), atom(L).
+
+% A variable keeps one role; a bound argument must be an atom, a number or Prefix:Local.
+join_arg(X, Role, R0, R) :-
+    var(X), !,
+    (   role_of(X, R0, Role0)
+    ->  Role0 == Role, R = R0
+    ;   R = [X-Role|R0]
+    ).
+join_arg(X, _, R, R) :-
+    ( atomic(X) -> true ; X = P:L, atom(P), atom(L) ).
+
+role_of(X, [Y-Role|T], Found) :-
+    (   X == Y -> Found = Role ; role_of(X, T, Found) ).
+
+time_operand(X, _) :- number(X), !.
+time_operand(X, R) :- var(X), role_of(X, R, time).
+
+:- multifile user:goal_expansion/2.
+:- dynamic user:goal_expansion/2.
+
+user:goal_expansion(Conj, Goal) :-
+    nonvar(Conj), Conj = (_, _),
+    current_prolog_flag(placekb_join, true),
+    (   prolog_load_context(module, M) -> true ; M = user ),
+    M \== placekb,
+    catch(predicate_property(M:u_occurs(_, _, _, _), imported_from(placekb)), _, fail),
+    placekb_join(Conj, Goal).
+
+:- create_prolog_flag(placekb_join, true, [type(boolean), keep(true)]).
 
 %!  '$placekb_cli_main' is det.
 %
@@ -320,8 +724,10 @@ placekb_ingest(PathOrList, Options) :-
 cli_run(Db, GoalText, Max, Status) :-
     placekb_open(Db),
     term_string(Goal, GoalText, [variable_names(Bindings)]),
+    % The expansion a clause in a file gets: conjunctions of KnowRob predicates as one join.
+    expand_goal(user:Goal, Expanded),
     nb_setval(placekb_cli_count, 0),
-    forall(limited(Max, user:Goal),
+    forall(limited(Max, Expanded),
            print_solution(Bindings)),
     nb_getval(placekb_cli_count, N),
     (   N =:= 0

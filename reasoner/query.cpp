@@ -24,12 +24,49 @@ std::string local_type_name(std::string_view type) {
   return std::string(type);
 }
 
+TypeRef::TypeRef(std::string_view text) : local(local_type_name(text)) {
+  if (text.find("://") != std::string_view::npos) iri.assign(text);
+}
+
 // ---- Cursor -------------------------------------------------------------------------
 
 void Cursor::Where::add(std::string_view cond, Value v) {
   sql += " AND ";
   sql += cond;
   values.push_back(std::move(v));
+}
+
+void Cursor::Where::add(std::string_view cond, std::initializer_list<Value> vs) {
+  sql += " AND ";
+  sql += cond;
+  values.insert(values.end(), vs.begin(), vs.end());
+}
+
+void Cursor::Where::add_type(std::string_view iri_col, std::string_view local_col,
+                             const TypeRef& t) {
+  // Each IN (SELECT ...) is uncorrelated: SQLite builds it once per statement run.
+  if (!t.iri.empty()) {
+    add(fmt::format("({0} = ? OR ({0} IS NULL AND {1} = ?)"
+                    " OR {0} IN (SELECT sub FROM class_closure WHERE super = ?)"
+                    " OR ({0} IS NULL AND {1} IN"
+                    " (SELECT sub_local FROM class_closure WHERE super = ?)))",
+                    iri_col, local_col),
+        {t.iri, t.local, t.iri, t.iri});
+  } else {
+    add(fmt::format("({1} = ?"
+                    " OR {0} IN (SELECT sub FROM class_closure WHERE super_local = ?)"
+                    " OR ({0} IS NULL AND {1} IN"
+                    " (SELECT sub_local FROM class_closure WHERE super_local = ?)))",
+                    iri_col, local_col),
+        {t.local, t.local, t.local});
+  }
+}
+
+void Cursor::Where::add_episode(std::string_view ep_col, const std::string& name) {
+  add(fmt::format("{} IN (SELECT id FROM episodes WHERE name = ? UNION ALL"
+                  " SELECT episode_id FROM events WHERE name = ? AND type = 'UnrealExperiment')",
+                  ep_col),
+      {name, name});
 }
 
 Cursor::Cursor(Session& s, const std::string& sql, const std::vector<Value>& values)
@@ -47,15 +84,18 @@ Cursor::Cursor(Session& s, const std::string& sql, const std::vector<Value>& val
 // ---- episodes -----------------------------------------------------------------------
 
 namespace {
-Cursor::Where episode_where(const std::optional<std::string>& name) {
+Cursor::Where episode_where(const std::optional<std::string>& name,
+                            const std::optional<std::string>& tag) {
   Cursor::Where w;
-  if (name) w.add("ep.name = ?", *name);
+  if (name) w.add_episode("ep.id", *name);
+  if (tag) w.add("ep.name = ?", *tag);
   return w;
 }
 }  // namespace
 
-EpisodeCursor::EpisodeCursor(Session& s, const std::optional<std::string>& name)
-    : EpisodeCursor(s, episode_where(name)) {}
+EpisodeCursor::EpisodeCursor(Session& s, const std::optional<std::string>& name,
+                             const std::optional<std::string>& tag)
+    : EpisodeCursor(s, episode_where(name, tag)) {}
 
 EpisodeCursor::EpisodeCursor(Session& s, Where w)
     : Cursor(s,
@@ -73,14 +113,16 @@ EpisodeCursor::EpisodeCursor(Session& s, Where w)
 namespace {
 Cursor::Where event_where(const EventFilter& f) {
   Cursor::Where w;
-  if (f.episode) w.add("ep.name = ?", *f.episode);
+  if (f.episode) w.add_episode("ev.episode_id", *f.episode);
   if (f.event) w.add("ev.name = ?", *f.event);
-  if (f.type) w.add("ev.type = ?", local_type_name(*f.type));
+  if (f.type) w.add_type("ev.type_iri", "ev.type", *f.type);
   if (f.start) w.add("ev.start_time = ?", *f.start);
   if (f.end) w.add("ev.end_time = ?", *f.end);
   if (f.from) w.add("(ev.end_time IS NULL OR ev.end_time >= ?)", *f.from);
   if (f.to) w.add("ev.start_time <= ?", *f.to);
   if (!f.include_experiment) w.add("ev.type <> ?", std::string("UnrealExperiment"));
+  if (f.with_task_context) w.sql += " AND ev.task_context IS NOT NULL";
+  if (f.task_context) w.add("ev.task_context = ?", *f.task_context);
   return w;
 }
 }  // namespace
@@ -89,7 +131,7 @@ EventCursor::EventCursor(Session& s, const EventFilter& f) : EventCursor(s, even
 
 EventCursor::EventCursor(Session& s, Where w)
     : Cursor(s,
-             "SELECT ep.name, ev.name, ev.type, ev.start_time, ev.end_time, ev.pk"
+             "SELECT ep.name, ev.name, ev.type, ev.start_time, ev.end_time, ev.pk, ev.task_context"
              " FROM events ev JOIN episodes ep ON ep.id = ev.episode_id WHERE 1" +
                  w.sql + " ORDER BY ev.episode_id, ev.start_time, ev.pk",
              w.values) {}
@@ -116,11 +158,11 @@ namespace {
 Cursor::Where participant_where(const ParticipantFilter& f) {
   Cursor::Where w;
   w.add("p.role = ?", std::string(role_name(f.role)));
-  if (f.episode) w.add("ep.name = ?", *f.episode);
+  if (f.episode) w.add_episode("ev.episode_id", *f.episode);
   if (f.event) w.add("ev.name = ?", *f.event);
-  if (f.event_type) w.add("ev.type = ?", local_type_name(*f.event_type));
+  if (f.event_type) w.add_type("ev.type_iri", "ev.type", *f.event_type);
   if (f.entity) w.add("en.name = ?", *f.entity);
-  if (f.entity_class) w.add("en.class = ?", local_type_name(*f.entity_class));
+  if (f.entity_class) w.add_type("en.class_iri", "en.class", *f.entity_class);
   return w;
 }
 }  // namespace
@@ -154,10 +196,12 @@ ParticipantCursor::ParticipantCursor(Session& s, const ParticipantFilter& f)
 namespace {
 Cursor::Where contact_where(const ContactFilter& f) {
   Cursor::Where w;
-  if (f.episode) w.add("ep.name = ?", *f.episode);
+  if (f.episode) w.add_episode("ev.episode_id", *f.episode);
   if (f.event) w.add("ev.name = ?", *f.event);
   if (f.a) w.add("a.name = ?", *f.a);
   if (f.b) w.add("b.name = ?", *f.b);
+  if (f.a_type) w.add_type("a.class_iri", "a.class", *f.a_type);
+  if (f.b_type) w.add_type("b.class_iri", "b.class", *f.b_type);
   return w;
 }
 }  // namespace
@@ -167,8 +211,8 @@ ContactCursor::ContactCursor(Session& s, const ContactFilter& f)
 
 ContactCursor::ContactCursor(Session& s, Where w)
     : Cursor(s,
-             "SELECT ep.name, ev.name, a.name, b.name, ev.start_time, ev.end_time"
-             " FROM event_participants pa"
+             "SELECT ep.name, ev.name, a.name, b.name, ev.start_time, ev.end_time, a.class,"
+             " b.class FROM event_participants pa"
              " JOIN event_participants pb ON pb.event_pk = pa.event_pk"
              "  AND pb.role = 'inContact' AND pb.ord <> pa.ord"
              " JOIN events ev ON ev.pk = pa.event_pk"
@@ -183,7 +227,7 @@ ContactCursor::ContactCursor(Session& s, Where w)
 namespace {
 Cursor::Where support_where(const SupportFilter& f) {
   Cursor::Where w;
-  if (f.episode) w.add("ep.name = ?", *f.episode);
+  if (f.episode) w.add_episode("ev.episode_id", *f.episode);
   if (f.object) w.add("o.name = ?", *f.object);
   if (f.surface) w.add("su.name = ?", *f.surface);
   if (f.start) w.add("ev.start_time = ?", *f.start);
@@ -213,9 +257,12 @@ SupportCursor::SupportCursor(Session& s, Where w)
 namespace {
 Cursor::Where type_where(const TypeFilter& f, const char* table, const char* type_col) {
   Cursor::Where w;
-  if (f.episode) w.add("ep.name = ?", *f.episode);
+  if (f.episode) w.add_episode(fmt::format("{}.episode_id", table), *f.episode);
   if (f.instance) w.add(fmt::format("{}.name = ?", table), *f.instance);
-  if (f.type) w.add(fmt::format("{}.{} = ?", table, type_col), local_type_name(*f.type));
+  if (f.type) {
+    w.add_type(fmt::format("{}.{}_iri", table, type_col), fmt::format("{}.{}", table, type_col),
+               *f.type);
+  }
   return w;
 }
 }  // namespace
@@ -260,6 +307,90 @@ std::vector<Cursor::Value> concat(std::vector<Cursor::Value> a, const std::vecto
 TypeCursor::TypeCursor(Session& s, Where ent, Where ev, bool with_ent, bool with_ev, bool distinct)
     : Cursor(s, type_sql(ent.sql, ev.sql, with_ent, with_ev, distinct),
              concat(ent.values, ev.values, with_ent, with_ev)) {}
+
+// ---- classes ------------------------------------------------------------------------
+
+namespace {
+// Class columns of class_closure matching t (sub or super side).
+void class_match(Cursor::Where& w, const char* side, const TypeRef& t) {
+  if (!t.iri.empty()) {
+    w.add(fmt::format("{} = ?", side), t.iri);
+  } else {
+    w.add(fmt::format("{}_local = ?", side), t.local);
+  }
+}
+
+std::string subclass_sql(const std::optional<TypeRef>& sub, const std::optional<TypeRef>& super,
+                         std::vector<Cursor::Value>& values) {
+  Cursor::Where w;
+  if (sub) class_match(w, "sub", *sub);
+  if (super) class_match(w, "super", *super);
+  std::string closure = "SELECT sub_local, super_local FROM class_closure WHERE 1" + w.sql;
+  values = w.values;
+  if (sub && super) {
+    // Reflexive: the same IRI, or the same local name where either is a plain name.
+    const bool same = (!sub->iri.empty() && !super->iri.empty()) ? sub->iri == super->iri
+                                                                 : sub->local == super->local;
+    if (same) {
+      values.clear();
+      values.emplace_back(sub->local);
+      values.emplace_back(super->local);
+      return "SELECT ?, ?";
+    }
+    return closure + " LIMIT 1";
+  }
+  const TypeRef& given = sub ? *sub : *super;
+  values.insert(values.begin(), {given.local, given.local});
+  return "SELECT ?, ? UNION " + closure;
+}
+}  // namespace
+
+SubclassCursor::SubclassCursor(Session& s, const std::optional<TypeRef>& sub,
+                               const std::optional<TypeRef>& super)
+    : Cursor(s,
+             [&] {
+               std::vector<Value> v;
+               return subclass_sql(sub, super, v);
+             }(),
+             [&] {
+               std::vector<Value> v;
+               subclass_sql(sub, super, v);
+               return v;
+             }()) {}
+
+// ---- triples ------------------------------------------------------------------------
+
+namespace {
+Cursor::Where triple_where(const TripleFilter& f) {
+  Cursor::Where w;
+  if (f.graph) {
+    w.add("(t.episode_id IN (SELECT id FROM episodes WHERE name = ?)"
+          " OR t.ontology_id IN (SELECT id FROM ontologies WHERE name = ?))",
+          {*f.graph, *f.graph});
+  }
+  if (f.s) w.add("t.s = ?", *f.s);
+  if (f.p) w.add("t.p = ?", *f.p);
+  if (f.o) {
+    w.add("t.o = ?", *f.o);
+    w.sql += f.o_is_resource ? " AND t.o_type IS NULL" : " AND t.o_type IS NOT NULL";
+  }
+  return w;
+}
+}  // namespace
+
+TripleCursor::TripleCursor(Session& s, const TripleFilter& f)
+    : TripleCursor(s, triple_where(f), !f.graph) {}
+
+TripleCursor::TripleCursor(Session& s, Where w, bool distinct)
+    : Cursor(s,
+             distinct ? "SELECT DISTINCT '', t.s, t.p, t.o, t.o_type, t.o_lang FROM rdf_triples t"
+                        " WHERE 1" +
+                            w.sql
+                      : "SELECT coalesce((SELECT name FROM episodes WHERE id = t.episode_id),"
+                        " (SELECT name FROM ontologies WHERE id = t.ontology_id)),"
+                        " t.s, t.p, t.o, t.o_type, t.o_lang FROM rdf_triples t WHERE 1" +
+                            w.sql + " ORDER BY t.rowid",
+             w.values) {}
 
 // ---- poses --------------------------------------------------------------------------
 

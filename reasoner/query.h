@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -33,6 +34,30 @@ namespace placekb::reasoner {
 // or a full IRI ('http://knowrob.org/kb/knowrob.owl#GraspingSomething', or '.../X'
 // without a fragment): what events.type and entities.class hold.
 std::string local_type_name(std::string_view type);
+
+// A bound type argument (SPEC §9). With an IRI (a prefixed name expanded by the caller,
+// or a full IRI) it matches exactly that class, and with only a local name (a plain atom)
+// every class of that local name; either way also every class below it in the stored
+// ontologies (class_closure), as rdfs_individual_of/2 does. Namespace-less stored types
+// (JSON, CSV) match by local name whatever the IRI's namespace, and count as every
+// ontology class of their local name (SPEC §1.2).
+struct TypeRef {
+  std::string iri;    // empty for a plain local name
+  std::string local;  // always set
+  TypeRef() = default;
+  // From C++ text: a full IRI ("://") is an IRI, anything else its local name
+  // (local_type_name), so 'knowrob:Bowl' is the plain Bowl here; the Prolog layer
+  // expands prefixes itself.
+  TypeRef(std::string_view text);  // NOLINT(google-explicit-constructor)
+  TypeRef(const char* text) : TypeRef(std::string_view(text)) {}
+  TypeRef(const std::string& text) : TypeRef(std::string_view(text)) {}
+  static TypeRef of(std::string iri, std::string local) {
+    TypeRef t;
+    t.iri = std::move(iri);
+    t.local = std::move(local);
+    return t;
+  }
+};
 
 // The cursors' view of one connection: their statements come from the store's pool
 // (db::Store::cached), which allows several leases of one SQL at once (nested cursors).
@@ -67,6 +92,12 @@ class Cursor {
     std::string sql;
     std::vector<Value> values;
     void add(std::string_view cond, Value v);  // " AND cond" with one '?' placeholder
+    void add(std::string_view cond, std::initializer_list<Value> vs);  // one '?' per value
+    // " AND the type in (iri_col, local_col) is t or a subclass of it" (TypeRef).
+    void add_type(std::string_view iri_col, std::string_view local_col, const TypeRef& t);
+    // " AND the episode ep_col (an episodes.id) is named name": the episode's name (u_0)
+    // or the local name of its experiment individual (UnrealExperiment_xRyo).
+    void add_episode(std::string_view ep_col, const std::string& name);
   };
 
  protected:
@@ -81,7 +112,10 @@ class Cursor {
 // ep_inst/1, ep_start_end_time/3. Start/end are the episode's, else its events' extent.
 class EpisodeCursor : public Cursor {
  public:
-  explicit EpisodeCursor(Session& s, const std::optional<std::string>& name = {});
+  // name: the episode's name or its experiment individual's (Where::add_episode); tag:
+  // the episode's name only (ep_tag/2).
+  explicit EpisodeCursor(Session& s, const std::optional<std::string>& name = {},
+                         const std::optional<std::string>& tag = {});
   std::string_view name() const { return st().text_view(0); }
   std::optional<double> start() const { return st().opt_real(1); }
   std::optional<double> end() const { return st().opt_real(2); }
@@ -98,7 +132,7 @@ class EpisodeCursor : public Cursor {
 
 struct EventFilter {
   std::optional<std::string> episode{}, event{};
-  std::optional<std::string> type{};     // any form local_type_name() accepts
+  std::optional<TypeRef> type{};
   std::optional<double> start{}, end{};  // exact times
   // Only events overlapping [from, to] (closed; a NULL end is open-ended).
   std::optional<double> from{}, to{};
@@ -106,6 +140,8 @@ struct EventFilter {
   // store that individual as an event; it is the episode, not an event in it, so it
   // is left out unless asked for (knowrob_robcog's u_occurs lists subActions only).
   bool include_experiment = false;
+  bool with_task_context = false;  // only events that have one (u_task_context/2)
+  std::optional<std::string> task_context{};
 };
 
 // u_occurs/4,5 and event_type/2: events in (episode, start time) order.
@@ -118,6 +154,7 @@ class EventCursor : public Cursor {
   std::optional<double> start() const { return st().opt_real(3); }
   std::optional<double> end() const { return st().opt_real(4); }
   int64_t pk() const { return st().int64(5); }
+  std::string_view task_context() const { return st().text_view(6); }
 
  private:
   EventCursor(Session& s, Where w);
@@ -128,9 +165,10 @@ std::string_view role_name(Role r);  // as stored: "objectActedOn", ...
 
 struct ParticipantFilter {
   Role role = Role::ObjectActedOn;
-  std::optional<std::string> episode{}, event{}, event_type{};
+  std::optional<std::string> episode{}, event{};
+  std::optional<TypeRef> event_type{};
   std::optional<std::string> entity{};
-  std::optional<std::string> entity_class{};
+  std::optional<TypeRef> entity_class{};
   // Only event and entity_class matter to the caller (acted_on/2): with the event
   // named, answers are distinct over those two, and entity() is empty.
   bool classes_only = false;  // any form local_type_name() accepts
@@ -150,10 +188,11 @@ class ParticipantCursor : public Cursor {
 
 struct ContactFilter {
   std::optional<std::string> episode{}, event{}, a{}, b{};
+  std::optional<TypeRef> a_type{}, b_type{};  // the classes of a and b (in_contact/3)
 };
 
-// in_contact/3: inContact is symmetric, so each pair of an event's inContact
-// participants appears in both orders (A, B) and (B, A).
+// objects_in_contact/3 and in_contact/3: inContact is symmetric, so each pair of an
+// event's inContact participants appears in both orders (A, B) and (B, A).
 class ContactCursor : public Cursor {
  public:
   explicit ContactCursor(Session& s, const ContactFilter& f = {});
@@ -163,6 +202,8 @@ class ContactCursor : public Cursor {
   std::string_view b() const { return st().text_view(3); }
   std::optional<double> start() const { return st().opt_real(4); }
   std::optional<double> end() const { return st().opt_real(5); }
+  std::string_view a_class() const { return st().text_view(6); }
+  std::string_view b_class() const { return st().text_view(7); }
 
  private:
   ContactCursor(Session& s, Where w);
@@ -190,7 +231,7 @@ class SupportCursor : public Cursor {
 
 struct TypeFilter {
   std::optional<std::string> episode{}, instance{};
-  std::optional<std::string> type{};  // any form local_type_name() accepts
+  std::optional<TypeRef> type{};
   bool entities = true, events = true;
 };
 
@@ -206,6 +247,40 @@ class TypeCursor : public Cursor {
  private:
   TypeCursor(Session& s, Where entities, Where events, bool with_entities, bool with_events,
              bool distinct);
+};
+
+// owl_subclass_of/2 over the stored ontologies: reflexive and transitive over named
+// rdfs:subClassOf. At least one of sub and super is given; answers are local names,
+// distinct. With both given: one row when sub is super or below it.
+class SubclassCursor : public Cursor {
+ public:
+  SubclassCursor(Session& s, const std::optional<TypeRef>& sub, const std::optional<TypeRef>& super);
+  std::string_view sub() const { return st().text_view(0); }
+  std::string_view super() const { return st().text_view(1); }
+};
+
+struct TripleFilter {
+  std::optional<std::string> graph{};  // an episode name or an ontology's file name
+  std::optional<std::string> s{}, p{}, o{};
+  bool o_is_resource = false;  // o names an IRI or blank node (not a literal's text)
+};
+
+// placekb_rdf/3: the stored triples of the ingested OWL files. Without a graph the
+// answers are distinct over (s, p, o) (a triple in several files is one answer, as in
+// rdf_has/3); graph() is then empty.
+class TripleCursor : public Cursor {
+ public:
+  TripleCursor(Session& s, const TripleFilter& f);
+  std::string_view graph() const { return st().text_view(0); }
+  std::string_view s() const { return st().text_view(1); }
+  std::string_view p() const { return st().text_view(2); }
+  std::string_view o() const { return st().text_view(3); }
+  bool literal() const { return !st().is_null(4); }
+  std::string_view o_type() const { return st().text_view(4); }
+  std::string_view o_lang() const { return st().text_view(5); }
+
+ private:
+  TripleCursor(Session& s, Where w, bool distinct);
 };
 
 // actor_pose / actor_traj by name: resolves (episode, actor) to an entity pk and reads

@@ -145,6 +145,13 @@ TEST_CASE("a table with an owner is read and written by its owner only") {
       {"models", {"learner/model.cpp", "db/aliases.cpp"}},
       {"model_components", {"learner/model.cpp"}},
       {"model_relations", {"learner/model.cpp"}},
+      // Ontologies (SPEC §9): the reasoner's type matching and placekb_rdf/3 read the
+      // closure, the triples and the ontology names.
+      {"ontologies", {"db/ontology.cpp", "reasoner/query.cpp"}},
+      {"ontology_subclass", {"db/ontology.cpp"}},
+      {"class_closure", {"db/ontology.cpp", "reasoner/query.cpp"}},
+      {"namespaces", {"db/ontology.cpp"}},
+      {"rdf_triples", {"db/ontology.cpp", "reasoner/query.cpp"}},
   };
   const std::regex sql(R"re(\b(FROM|JOIN|INTO|UPDATE)\s+([a-z_]+)\b)re");
   for (const auto& file :

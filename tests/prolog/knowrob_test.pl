@@ -122,13 +122,13 @@ test(object_acted_on, [true(Got == Expected)]) :-
     msort(L0, Expected),
     findall(Ev-O, object_acted_on(Ev, O), L1), msort(L1, Got).
 
-test(in_contact_symmetric, [true(Got == Expected)]) :-
+test(objects_in_contact_symmetric, [true(Got == Expected)]) :-
     findall(Ev-A-B,
             ( rdf(I, knowrob_sim:inContact, AI), rdf(I, knowrob_sim:inContact, BI), AI \== BI,
               local(I, Ev), local(AI, A), local(BI, B) ),
             L0),
     sort(L0, Expected),
-    findall(Ev-A-B, in_contact(Ev, A, B), L1), msort(L1, Got).
+    findall(Ev-A-B, objects_in_contact(Ev, A, B), L1), msort(L1, Got).
 
 test(obj_type_of_bowls, [true(Got == Expected)]) :-
     findall(B, ( rdf(I, rdf:type, knowrob:'Bowl'), local(I, B) ), L0), msort(L0, Expected),
