@@ -45,9 +45,9 @@ main :-
     findall(P, ( member(F, Ls), file_name_extension(_, owl, F),
                  directory_file_path(LogDir, F, P) ), LPs),
     append(OPs, LPs, All),
-    statistics(wall_time, [T0, _]),
+    get_time(T0),
     forall(member(P, All), rdf_load(P, [silent(true)])),
-    statistics(wall_time, [T1, _]),
-    S is (T1 - T0) / 1000,
+    get_time(T1),
+    S is T1 - T0,
     format("load seconds ~4f~n", [S]),
     run_all.

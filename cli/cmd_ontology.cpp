@@ -15,8 +15,7 @@ const placekb::cli::Registrar reg{
       sub.require_subcommand(1);
       auto* ls = sub.add_subcommand("list", "List ontologies: file, classes, subclass edges");
       auto* rm = sub.add_subcommand("remove", "Remove the ontology of file name NAME");
-      rm->add_option("NAME", *name, "The file name it was ingested from (knowrob.owl)")
-          ->required();
+      rm->add_option("NAME", *name, "The file name it was ingested from (knowrob.owl)")->required();
       for (auto* c : {ls, rm}) c->fallthrough();
       return [name, ls, rm](const placekb::cli::Context& ctx) {
         auto store = placekb::db::Store::open(ctx.db_path);

@@ -28,11 +28,11 @@ struct Triple {
 using Prefixes = std::vector<std::pair<std::string, std::string>>;  // prefix, namespace IRI
 
 struct Ontology {
-  std::string name;          // the file name (knowrob.owl): the ontology's identity
-  std::string path;          // as given
-  std::string content_hash;  // "xxh64:<hex>" of the file's bytes
-  std::vector<std::string> classes;                         // named classes it declares
-  std::vector<std::pair<std::string, std::string>> edges;   // named sub -> named super
+  std::string name;                  // the file name (knowrob.owl): the ontology's identity
+  std::string path;                  // as given
+  std::string content_hash;          // "xxh64:<hex>" of the file's bytes
+  std::vector<std::string> classes;  // named classes it declares
+  std::vector<std::pair<std::string, std::string>> edges;  // named sub -> named super
   Prefixes prefixes;
   std::vector<Triple> triples;
 };

@@ -102,7 +102,7 @@ struct Collector {
   std::vector<db::Triple> triples;
   db::Prefixes prefixes;
   std::vector<std::pair<std::string, std::string>> subclass_edges;  // named only
-  std::optional<std::pair<int, std::string>> error;  // line, message
+  std::optional<std::pair<int, std::string>> error;                 // line, message
   std::exception_ptr failure;
 
   int line() const {
@@ -330,7 +330,8 @@ OwlDocument parse_owl(const std::string& path, std::string_view bytes, const std
   for (const Subject& s : c.subjects) {
     declares_classes = declares_classes || s.is_class;
     if (s.schema || s.is_class) continue;
-    for (const auto& t : s.types) has_experiment = has_experiment || local_name(t) == "UnrealExperiment";
+    for (const auto& t : s.types)
+      has_experiment = has_experiment || local_name(t) == "UnrealExperiment";
   }
   doc.has_experiment = has_experiment;
   if (!has_experiment && declares_classes) {

@@ -118,9 +118,10 @@ Discovery discover(const std::vector<std::string>& paths) {
       }
       case Role::Lone:
         if (!lones.emplace(key, std::make_pair(p.string(), c.format)).second) {
-          out.skipped.push_back(fmt::format("{}: not a RobCoG log (a file of the same id '{}' "
-                                            "comes first)",
-                                            p.string(), c.id));
+          out.skipped.push_back(
+              fmt::format("{}: not a RobCoG log (a file of the same id '{}' "
+                          "comes first)",
+                          p.string(), c.id));
         }
         break;
     }

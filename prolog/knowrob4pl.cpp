@@ -487,7 +487,8 @@ reasoner::JoinGoal::Kind join_kind(atom_t name, size_t arity, std::string& op) {
     op.assign(v);
     return K::Compare;
   }
-  throw Error(Error::Kind::InvalidArgument, fmt::format("not a placekb join goal: {}/{}", v, arity));
+  throw Error(Error::Kind::InvalidArgument,
+              fmt::format("not a placekb join goal: {}/{}", v, arity));
 }
 
 // What argument i of a goal of kind k holds when it is bound.

@@ -407,8 +407,9 @@ time_term(T, S) :-
     atom(T),
     catch(atom_number(T, S), _, fail).
 
-timepoint_seconds(_:T, S) :- !,
-    timepoint_seconds(T, S).
+timepoint_seconds(T, S) :-
+    nonvar(T), T = _:L, !,
+    timepoint_seconds(L, S).
 timepoint_seconds(T, S) :-
     ( atom(T) ; string(T) ), !,
     atomic_list_concat(Parts, timepoint_, T),

@@ -30,7 +30,7 @@ struct Builder {
   std::vector<JoinCursor::Output> outputs;
   // A variable's defining column expression, and for event variables the alias.
   std::map<int, std::string> var_col;
-  std::map<int, std::string> episode_id;  // episode variable -> its episode_id column
+  std::map<int, std::string> episode_id;   // episode variable -> its episode_id column
   std::map<int, int> event_alias;          // event variable -> alias index
   std::map<std::string, int> event_const;  // bound event name -> alias index
   int aliases = 0;

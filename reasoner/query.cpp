@@ -44,14 +44,15 @@ void Cursor::Where::add(std::string_view cond, std::initializer_list<Value> vs) 
 
 void Cursor::Where::add_type(std::string_view iri_col, std::string_view local_col,
                              const TypeRef& t) {
-  // Each IN (SELECT ...) is uncorrelated: SQLite builds it once per statement run.
+  // Each IN (SELECT ...) is uncorrelated: SQLite builds it once per statement run, and
+  // the two OR terms are each an index lookup (MULTI-INDEX OR on the IRI and class
+  // indexes).
   if (!t.iri.empty()) {
-    add(fmt::format("({0} = ? OR ({0} IS NULL AND {1} = ?)"
-                    " OR {0} IN (SELECT sub FROM class_closure WHERE super = ?)"
+    add(fmt::format("({0} IN (SELECT ? UNION ALL SELECT sub FROM class_closure WHERE super = ?)"
                     " OR ({0} IS NULL AND {1} IN"
-                    " (SELECT sub_local FROM class_closure WHERE super = ?)))",
+                    " (SELECT ? UNION ALL SELECT sub_local FROM class_closure WHERE super = ?)))",
                     iri_col, local_col),
-        {t.iri, t.local, t.iri, t.iri});
+        {t.iri, t.iri, t.local, t.iri});
   } else {
     add(fmt::format("({1} = ?"
                     " OR {0} IN (SELECT sub FROM class_closure WHERE super_local = ?)"
@@ -347,16 +348,17 @@ std::string subclass_sql(const std::optional<TypeRef>& sub, const std::optional<
 
 SubclassCursor::SubclassCursor(Session& s, const std::optional<TypeRef>& sub,
                                const std::optional<TypeRef>& super)
-    : Cursor(s,
-             [&] {
-               std::vector<Value> v;
-               return subclass_sql(sub, super, v);
-             }(),
-             [&] {
-               std::vector<Value> v;
-               subclass_sql(sub, super, v);
-               return v;
-             }()) {}
+    : Cursor(
+          s,
+          [&] {
+            std::vector<Value> v;
+            return subclass_sql(sub, super, v);
+          }(),
+          [&] {
+            std::vector<Value> v;
+            subclass_sql(sub, super, v);
+            return v;
+          }()) {}
 
 // ---- triples ------------------------------------------------------------------------
 
@@ -364,9 +366,10 @@ namespace {
 Cursor::Where triple_where(const TripleFilter& f) {
   Cursor::Where w;
   if (f.graph) {
-    w.add("(t.episode_id IN (SELECT id FROM episodes WHERE name = ?)"
-          " OR t.ontology_id IN (SELECT id FROM ontologies WHERE name = ?))",
-          {*f.graph, *f.graph});
+    w.add(
+        "(t.episode_id IN (SELECT id FROM episodes WHERE name = ?)"
+        " OR t.ontology_id IN (SELECT id FROM ontologies WHERE name = ?))",
+        {*f.graph, *f.graph});
   }
   if (f.s) w.add("t.s = ?", *f.s);
   if (f.p) w.add("t.p = ?", *f.p);

@@ -254,7 +254,8 @@ class TypeCursor : public Cursor {
 // distinct. With both given: one row when sub is super or below it.
 class SubclassCursor : public Cursor {
  public:
-  SubclassCursor(Session& s, const std::optional<TypeRef>& sub, const std::optional<TypeRef>& super);
+  SubclassCursor(Session& s, const std::optional<TypeRef>& sub,
+                 const std::optional<TypeRef>& super);
   std::string_view sub() const { return st().text_view(0); }
   std::string_view super() const { return st().text_view(1); }
 };

@@ -16,7 +16,7 @@ PACKAGES=(
   libraptor2-dev
   libcairo2-dev
   libxml2-dev
-  python3 python3-sklearn python3-numpy
+  python3 python3-sklearn python3-numpy python3-matplotlib
   libbenchmark-dev
 )
 # `install-deps.sh fuzz` adds clang and its libFuzzer/sanitizer runtime for make fuzz.
