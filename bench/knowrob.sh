@@ -3,7 +3,8 @@
 # of the real u_0 OWL log with renamed individuals (bench/knowrob_copies.py) plus the
 # four ontologies: 10, 100 and 1000 episodes. Per size: ingest vs rdf_load, and the warm
 # median of u_occurs/4 enumeration, the README grasp join, a subclass query
-# (obj_type(O, knowrob:'Container') vs rdfs_individual_of/2) and the temporal join of
+# (obj_type(O, knowrob:'Container') vs rdfs_individual_of/2), a typed u_occurs
+# (u_occurs(E, Ev, knowrob:'Action', S, T): subclasses of Action) and the temporal join of
 # issue 13, each written as a plain conjunction (bench/knowrob_bench.pl,
 # bench/knowrob_semweb.pl). The grasp join also goes through `placekb query` once.
 #   bench/knowrob.sh [BUILD_DIR] [SIZES]      (default: build "10 100 1000")
@@ -33,7 +34,7 @@ for n in $sizes; do
   load=$(echo "$sw" | awk '/^load/ {print $3}')
   printf 'knowrob %s ingest placekb %.3f semweb %.3f ratio %.2f\n' "$n" "$ingest" "$load" \
     "$(echo "$load / $ingest" | bc -l)"
-  for q in occurs grasp subclass temporal; do
+  for q in occurs grasp subclass action temporal; do
     a=$(echo "$pk" | awk -v q=$q '$2 == q {print $4, $6}')
     b=$(echo "$sw" | awk -v q=$q '$2 == q {print $4, $6}')
     read -r na ta <<<"$a"; read -r nb tb <<<"$b"

@@ -14,6 +14,8 @@ grasp(Ev) :-
     acted_on(Ev, knowrob:'Bowl').
 subclass(O) :-
     obj_type(O, knowrob:'Container').
+action(Ev) :-
+    u_occurs(_, Ev, knowrob:'Action', _, _).
 temporal(G-C) :-
     u_occurs(E, G, S, T), event_type(G, knowrob:'GraspingSomething'),
     u_occurs(E, C, S2, T2), event_type(C, knowrob_sim:'TouchingSituation'),

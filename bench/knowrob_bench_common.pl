@@ -1,6 +1,6 @@
 % Shared by knowrob_bench.pl and knowrob_semweb.pl: times each query warm.
 run_all :-
-    forall(member(Q, [occurs, grasp, subclass, temporal]), time_query(Q)).
+    forall(member(Q, [occurs, grasp, subclass, action, temporal]), time_query(Q)).
 
 time_query(Q) :-
     aggregate_all(count, call(Q, _), N),            % the warm run

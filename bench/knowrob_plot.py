@@ -19,15 +19,16 @@ for line in open(sys.argv[1]):
 
 names = {"ingest": "ingest vs rdf_load", "occurs": "u_occurs/4 enumeration",
          "grasp": "README grasp join", "subclass": "subclass query (Container)",
+         "action": "u_occurs/5 with knowrob:Action",
          "temporal": "temporal join"}
 print("| query | episodes | answers | placekb (s) | semweb (s) | semweb / placekb |")
 print("| --- | --- | --- | --- | --- | --- |")
-for q in ["ingest", "occurs", "grasp", "subclass", "temporal"]:
+for q in ["ingest", "occurs", "grasp", "subclass", "action", "temporal"]:
     for n, a, p, s, r in rows.get(q, []):
         print(f"| {names[q]} | {n} | {a or '-'} | {p:.4g} | {s:.4g} | {r:.1f}x |")
 
-fig, axes = plt.subplots(1, 5, figsize=(17, 3.6))
-for ax, q in zip(axes, ["ingest", "occurs", "grasp", "subclass", "temporal"]):
+fig, axes = plt.subplots(1, 6, figsize=(20, 3.6))
+for ax, q in zip(axes, ["ingest", "occurs", "grasp", "subclass", "action", "temporal"]):
     d = rows.get(q, [])
     if not d:
         continue

@@ -29,6 +29,8 @@ grasp(Ev) :-
     acted_on(Ev, knowrob:'Bowl').
 subclass(O) :-
     rdfs_individual_of(O, knowrob:'Container').
+action(Ev) :-
+    u_occurs(_, Ev, _, _), rdfs_individual_of(Ev, knowrob:'Action').
 temporal(G-C) :-
     u_occurs(E, G, S0, T0), event_type(G, knowrob:'GraspingSomething'),
     u_occurs(E, C, S1, T1), event_type(C, knowrob_sim:'TouchingSituation'),

@@ -399,4 +399,24 @@ test(rdf_subclass_edges) :-
          S^rdf(S, rdfs:subClassOf, knowrob:'Container'), N),
     assertion(N > 3).
 
+test(rdf_export_loads_an_episode) :-
+    placekb_rdf_export(u_1),
+    aggregate_all(count, rdf(_, _, _, u_1), N),
+    assertion(N > 100).
+
+% Last: changes the fixture's ontologies, then restores them.
+test(ontology_remove_and_reingest) :-
+    nb_getval(knowrob_semweb_db, Db),
+    aggregate_all(count, event_type(_, knowrob:'Event'), N0),
+    assertion(N0 == 97),
+    placekb_cli([ontology, remove, 'unreal_events.owl', '--db', Db]),
+    sleep(0.1),                                   % the reader's pinned snapshot renews
+    aggregate_all(count, event_type(_, knowrob:'Event'), N1),
+    assertion(N1 == 94),                          % the experiments are Events through it
+    shared_file_or_skip('knowrob/unreal_events.owl', F),
+    placekb_ingest(F, []),
+    placekb_ingest(F, []),                        % a no-op
+    aggregate_all(count, event_type(_, knowrob:'Event'), N2),
+    assertion(N2 == 97).
+
 :- end_tests(knowrob_semweb).
