@@ -43,7 +43,6 @@ for n in $sizes; do
       "$ta" "$tb" "$(echo "$tb / $ta" | bc -l)"
   done
   cnt=$("$build/placekb" query --db "$db" \
-    "ep_inst(E), u_occurs(E, Ev, S, T), event_type(Ev, knowrob:'GraspingSomething'), acted_on(Ev, knowrob:'Bowl')" \
-    | grep -c '^Ev = ' || true)
+    "ep_inst(E), u_occurs(E, Ev, S, T), event_type(Ev, knowrob:'GraspingSomething'), acted_on(Ev, knowrob:'Bowl')" | grep -c '^Ev = ' || true)
   echo "knowrob $n placekb-query grasp answers $cnt"
 done

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Plots bench/knowrob.sh output: seconds against episode count, placekb vs semweb.
 
     knowrob_plot.py KNOWROB_LOG OUT.png
