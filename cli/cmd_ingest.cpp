@@ -84,6 +84,12 @@ const placekb::cli::Registrar reg{
           std::fflush(stdout);
         };
         auto report = placekb::ingest::ingest_paths(store, args->paths, opts);
+        for (const auto& o : report.ontologies) {
+          fmt::print("ontology {}: {} classes{}\n", o.name, o.classes,
+                     o.status == placekb::db::OntologyStatus::Unchanged  ? " (unchanged)"
+                     : o.status == placekb::db::OntologyStatus::Replaced ? " (replaced)"
+                                                                         : "");
+        }
         int failed = 0;
         for (const auto& e : report.episodes) failed += e.status == EpisodeResult::Status::Failed;
         for (const auto& m : report.no_logs) fmt::print(stderr, "placekb ingest: {}\n", m);

@@ -48,6 +48,7 @@ Classified classify(const fs::path& p) {
     return {Role::Raw, stem.substr(0, stem.size() - 8), fmt};
   }
   if (ext == ".json") return {Role::Lone, stem, LogFormat::LoneJson};
+  if (ext == ".owl") return {Role::Lone, stem, LogFormat::LoneOwl};
   return c;
 }
 
@@ -93,7 +94,7 @@ Discovery discover(const std::vector<std::string>& paths) {
   // (directory, id) -> candidate; lone JSONs only count where no named log has the id.
   std::map<std::pair<std::string, std::string>, Candidate> events;
   std::map<std::pair<std::string, std::string>, std::string> raws;
-  std::map<std::pair<std::string, std::string>, std::string> lones;
+  std::map<std::pair<std::string, std::string>, std::pair<std::string, LogFormat>> lones;
   std::map<std::pair<std::string, std::string>, size_t> lone_args;
   for (const auto& [p, arg] : ordered) {
     Classified c = classify(p);
@@ -124,18 +125,25 @@ Discovery discover(const std::vector<std::string>& paths) {
         break;
       }
       case Role::Lone:
-        lones.emplace(key, p.string());
-        lone_args.emplace(key, arg);
+        if (lones.emplace(key, std::make_pair(p.string(), c.format)).second) {
+          lone_args.emplace(key, arg);
+        } else {
+          out.skipped.push_back(
+              fmt::format("{}: not a RobCoG log (a file of the same id '{}' "
+                          "comes first)",
+                          p.string(), c.id));
+        }
         break;
     }
   }
-  for (auto& [key, path] : lones) {
+  for (auto& [key, lone] : lones) {
+    const auto& [path, format] = lone;
     if (events.count(key)) {
       out.skipped.push_back(fmt::format(
           "{}: not a RobCoG log (episode id '{}' has a named event log)", path, key.second));
       continue;
     }
-    events.emplace(key, Candidate{key.second, path, LogFormat::LoneJson, {}, lone_args.at(key)});
+    events.emplace(key, Candidate{key.second, path, format, {}, lone_args.at(key)});
   }
   for (auto& [key, path] : raws) {
     auto it = events.find(key);

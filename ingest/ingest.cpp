@@ -47,6 +47,7 @@ std::string read_file(const std::string& path) {
 // A parsed event log, ready for the writer.
 struct Parsed {
   bool skip = false;
+  std::optional<db::Ontology> ontology;  // an OWL file without an experiment (SPEC §9)
   std::string skip_reason;
   Episode ep;
   EpisodeSource src;
@@ -66,8 +67,19 @@ Parsed parse_candidate(const Candidate& c, const Options& opts) {
     }
   }
   std::string bytes = read_file(c.event_path);
-  if (c.format == LogFormat::Owl) {
-    p.ep = parse_event_owl(c.event_path, bytes, c.id);
+  if (c.format == LogFormat::Owl || c.format == LogFormat::LoneOwl) {
+    OwlDocument doc = parse_owl(c.event_path, bytes, c.id);
+    if (doc.ontology) {
+      p.ontology = std::move(doc.ontology);
+      p.ontology->content_hash = "xxh64:" + hex64(hash_bytes(bytes.data(), bytes.size()));
+      return p;
+    }
+    if (c.format == LogFormat::LoneOwl && !doc.has_experiment) {
+      p.skip = true;
+      p.skip_reason = "not a RobCoG log (an OWL file without an experiment or classes)";
+      return p;
+    }
+    p.ep = std::move(*doc.episode);
   } else {
     auto r = parse_event_json(c.event_path, bytes, c.id, c.format == LogFormat::LoneJson);
     if (!r.is_event_log) {
@@ -291,6 +303,15 @@ void write_episode(Run& run, size_t i, const Candidate& c, const std::function<P
       return;
     }
     run.found[c.arg] = true;
+    if (p.ontology) {
+      OntologyResult r;
+      r.name = p.ontology->name;
+      r.classes = p.ontology->classes.size();
+      r.status = db::store_ontology(writer.store(), *p.ontology, run.opts.replace);
+      run.report.ontologies.push_back(std::move(r));
+      poses.cancel();
+      return;
+    }
     t.name = p.ep.name;
     run.progress.update(true);
     auto status = writer.begin(p.ep, p.src, [&] { return hash_file(c.raw_path); });

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "db/ontology.h"
 #include "db/store.h"
 
 namespace placekb::ingest {
@@ -74,8 +75,16 @@ struct Options {
   size_t rawdata_batch = 0;   // simdjson document-stream batch (default 1 MiB, largest frame)
 };
 
+// An ontology file (SPEC §9): its file name and named classes.
+struct OntologyResult {
+  std::string name;
+  db::OntologyStatus status = db::OntologyStatus::Added;
+  uint64_t classes = 0;
+};
+
 struct Report {
   std::vector<EpisodeResult> episodes;
+  std::vector<OntologyResult> ontologies;
   std::vector<std::string> skipped;  // files that are not RobCoG logs
   // One line per path argument under which no episode was found: "no RobCoG logs found in
   // PATH (...)", with a hint at `placekb import-csv` where the path holds CSV files.
