@@ -42,16 +42,7 @@ TEST_CASE("kill -9 during ingest leaves only whole episodes") {
       CHECK(rc == 0);  // it finished before the kill: a clean run
 
     auto s = db::Store::open(db);
-    CHECK(integrity(s) == "ok");
-    CHECK(orphans(s) == 0);
-    auto got = episode_counts(s);
-    for (const auto& [name, counts] : got) {
-      INFO("episode " << name);
-      REQUIRE(reference.count(name) == 1);
-      // Entities, events, participants, pose samples and placements all land in the
-      // episode's one transaction: an episode is there whole or not at all.
-      CHECK(str(counts) == str(reference.at(name)));
-    }
+    auto got = check_whole_episodes(s, reference);  // an episode is there whole or not at all
     if (!got.empty() && got.size() < reference.size()) ++partial;
     if (got.size() == reference.size()) {  // complete: start over on a fresh store
       ++completed;

@@ -115,4 +115,21 @@ inline std::string integrity(const db::Store& s) {
   return all;
 }
 
+// The store after a run that was cut short (killed, interrupted): sound, no row of a
+// missing episode, and every episode it holds whole, exactly as in `reference` (an
+// episode's entities, events, participants, pose samples and placements all land in its
+// one transaction). Returns the episodes it holds.
+inline std::map<std::string, EpisodeCounts> check_whole_episodes(
+    const db::Store& s, const std::map<std::string, EpisodeCounts>& reference) {
+  CHECK(integrity(s) == "ok");
+  CHECK(orphans(s) == 0);
+  auto got = episode_counts(s);
+  for (const auto& [name, counts] : got) {
+    INFO("episode " << name);
+    REQUIRE(reference.count(name) == 1);
+    CHECK(str(counts) == str(reference.at(name)));
+  }
+  return got;
+}
+
 }  // namespace placekb::test

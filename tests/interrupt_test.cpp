@@ -79,16 +79,7 @@ bool has_line(const std::string& text, const std::string& start) {
 // the big one, and no write-ahead log left behind (the connection closed and checkpointed).
 std::map<std::string, EpisodeCounts> check_store(const std::string& db, const Input& in) {
   CHECK_FALSE(std::filesystem::exists(db + "-wal"));
-  auto s = db::Store::open(db);
-  CHECK(integrity(s) == "ok");
-  CHECK(orphans(s) == 0);
-  auto got = episode_counts(s);
-  for (const auto& [name, counts] : got) {
-    INFO("episode " << name);
-    REQUIRE(in.reference.count(name) == 1);
-    CHECK(str(counts) == str(in.reference.at(name)));
-  }
-  return got;
+  return check_whole_episodes(db::Store::open(db), in.reference);
 }
 
 }  // namespace
