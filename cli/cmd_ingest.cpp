@@ -106,7 +106,8 @@ const placekb::cli::Registrar reg{
                      report.episodes.size() - failed);
           return 1;
         }
-        return report.episodes.empty() ? 1 : 0;  // nothing to ingest: say so in the exit code
+        // Nothing to ingest (no log, no ontology): say so in the exit code.
+        return report.episodes.empty() && report.ontologies.empty() ? 1 : 0;
       };
     }};
 
