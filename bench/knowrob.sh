@@ -42,6 +42,9 @@ for n in $sizes; do
     printf 'knowrob %s %s answers %s placekb %.6f semweb %.6f ratio %.2f\n' "$n" "$q" "$na" \
       "$ta" "$tb" "$(echo "$tb / $ta" | bc -l)"
   done
+  floor=$(echo "$pk" | awk '$2 == "floor" {print $6}')
+  printf 'knowrob %s subclass-floor between/3 %.6f semweb-over-floor %.2f\n' "$n" "$floor" \
+    "$(echo "$(echo "$sw" | awk '$2 == "subclass" {print $6}') / $floor" | bc -l)"
   cnt=$("$build/placekb" query --db "$db" \
     "ep_inst(E), u_occurs(E, Ev, S, T), event_type(Ev, knowrob:'GraspingSomething'), acted_on(Ev, knowrob:'Bowl')" | grep -c '^Ev = ' || true)
   echo "knowrob $n placekb-query grasp answers $cnt"

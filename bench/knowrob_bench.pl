@@ -26,4 +26,13 @@ temporal(G-C) :-
 main :-
     current_prolog_flag(argv, [Store|_]),
     placekb_open(Store, [read_only(true)]),
-    run_all.
+    run_all,
+    % Prolog's own floor for the subclass row: the same number of answers from
+    % between/3 through the same aggregate_all/3, no store involved.
+    aggregate_all(count, subclass(_), N),
+    nb_setval(floor_n, N),
+    time_query(floor).
+
+floor(X) :-
+    nb_getval(floor_n, N),
+    between(1, N, X).

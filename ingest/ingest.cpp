@@ -309,6 +309,7 @@ void write_episode(Run& run, size_t i, const Candidate& c, const std::function<P
       r.classes = p.ontology->classes.size();
       r.status = db::store_ontology(writer.store(), *p.ontology, run.opts.replace);
       run.report.ontologies.push_back(std::move(r));
+      if (t.total > 0) --t.total;  // an OWL file found to be an ontology is not an episode
       poses.cancel();
       return;
     }

@@ -284,18 +284,67 @@ foreign_t pl_event_type(term_t a0, int arity, control_t ctx) {
       });
 }
 
+using TypeRows = std::vector<std::pair<std::string, std::string>>;
+
+// obj_type(-Instance, +Type)'s answers (Connection::type_answers): read through TypeCursor
+// once per class and store snapshot, then stepped in memory.
+std::shared_ptr<const TypeRows> type_answers(Connection& conn, const reasoner::TypeRef& type) {
+  auto& cache = conn.type_answers;
+  const db::ChangeStamp now = conn.store.change_stamp();
+  if (!(cache.stamp == now)) {
+    cache.by_class.clear();
+    cache.stamp = now;
+  }
+  auto& slot = cache.by_class[type.iri.empty() ? type.local : type.iri];
+  if (!slot) {
+    reasoner::TypeFilter f;
+    f.type = type;
+    reasoner::TypeCursor c(conn.session, f);
+    auto rows = std::make_shared<TypeRows>();
+    while (c.next()) rows->emplace_back(c.instance(), c.type());
+    slot = std::move(rows);
+  }
+  return slot;
+}
+
+// obj_type/2's cursor: the in-memory answers of a class when only the type is given,
+// otherwise a TypeCursor.
+struct ObjTypeCursor {
+  std::unique_ptr<Held<reasoner::TypeCursor>> sql;
+  std::shared_ptr<const TypeRows> rows;  // shared with the cache, which a change may drop
+  size_t i = 0;
+  bool first = true;
+  AtomCache type;
+  bool next() {
+    if (sql) return sql->next();
+    if (first) {
+      first = false;
+      return !rows->empty();
+    }
+    return ++i < rows->size();
+  }
+};
+
 // obj_type(?Instance, ?Type)
 foreign_t pl_obj_type(term_t a0, int arity, control_t ctx) {
-  using H = Held<reasoner::TypeCursor>;
-  return nondet<H>(
+  return nondet<ObjTypeCursor>(
       ctx,
       [&] {
-        reasoner::TypeFilter f;
-        f.instance = get_opt_name(a0);
-        f.type = get_opt_class(current_store(), a0 + 1);
-        return hold<reasoner::TypeCursor>(f, a0, arity);
+        auto c = std::make_unique<ObjTypeCursor>();
+        auto type = get_opt_class(current_store(), a0 + 1);
+        if (type && PL_is_variable(a0)) {
+          c->rows = type_answers(*connection(), *type);
+        } else {
+          reasoner::TypeFilter f;
+          f.instance = get_opt_name(a0);
+          f.type = std::move(type);
+          c->sql = hold<reasoner::TypeCursor>(f, a0, arity);
+        }
+        return c;
       },
-      [&](H& h) {
+      [&](ObjTypeCursor& c) {
+        if (!c.sql) return unify_atom(a0, (*c.rows)[c.i].first);  // the type is bound
+        auto& h = *c.sql;
         return out_atom(h.bound, a0, 0, h.cursor.instance()) &&
                out_atom(h.bound, a0, 1, h.cursor.type(), h.cache[1]);
       });

@@ -5,6 +5,7 @@
 #include <SWI-Prolog.h>
 
 #include <chrono>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -42,6 +43,15 @@ struct Connection {
   reasoner::Session session;
   reasoner::PoseQuery poses;
   std::optional<db::ReadSnapshot> pin;  // see kPinRenewal (store4pl.cpp)
+
+  // obj_type(-Instance, +Class): each class's answers (instance, logged type), read once
+  // and kept while the stamp holds (knowrob4pl.cpp). semweb answers this from a hash;
+  // SQLite pays a B-tree lookup per row, which made the subclass query 2x slower.
+  struct TypeAnswers {
+    db::ChangeStamp stamp;
+    std::map<std::string, std::shared_ptr<const std::vector<std::pair<std::string, std::string>>>>
+        by_class;
+  } type_answers;
   std::chrono::steady_clock::time_point pinned_at{};
 };
 

@@ -52,7 +52,7 @@ foreach(src ${PLACEKB_PLUNIT_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_test(NAME plunit_${name}
     COMMAND ${SWIPL} -q -p library=${CMAKE_SOURCE_DIR}/prolog -p foreign=${CMAKE_BINARY_DIR}/lib
-            -g "load_test_files([]),run_tests" -t halt ${src})
+            -g plunit_main -t "halt(1)" ${CMAKE_CURRENT_SOURCE_DIR}/prolog/plunit_run.pl ${src})
   set_tests_properties(plunit_${name} PROPERTIES SKIP_RETURN_CODE 77
     ENVIRONMENT "PLACEKB_SHARED_DATA=${PLACEKB_SHARED_DATA};PLACEKB_BUILD_DIR=${CMAKE_BINARY_DIR};PLACEKB_SOURCE_DIR=${CMAKE_SOURCE_DIR};${PLACEKB_PLUNIT_PRELOAD}")
 endforeach()

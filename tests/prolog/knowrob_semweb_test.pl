@@ -33,7 +33,7 @@ setup :-
     maplist([R, P]>>shared_file_or_skip(R, P), Os, OntoPaths),
     temp_store(Db),
     nb_setval(knowrob_semweb_db, Db),
-    placekb_open(Db),
+    placekb_open(Db, [create(true)]),
     placekb_ingest(OntoPaths, []),
     placekb_ingest(LogPaths, []),
     forall(member(P, LogPaths), rdf_load(P, [graph(P), silent(true)])),

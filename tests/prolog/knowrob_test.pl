@@ -166,3 +166,34 @@ test(placement_bowl_rows) :-
            ( assertion(atom(S)), assertion(atom(D)) )).
 
 :- end_tests(knowrob).
+
+% obj_type(-O, +Class) is answered from memory (Connection::type_answers): a second
+% ingest into the open store must show in the next call, and a cut must not leak.
+:- begin_tests(knowrob_type_cache).
+
+rdf_bowls(File, Bowls) :-
+    rdf_load(File, [graph(cache_g), format(xml), silent(true)]),
+    findall(B, ( rdf(I, rdf:type, knowrob:'Bowl', cache_g), local(I, B) ), Bowls),
+    rdf_unload_graph(cache_g).
+
+test(follows_ingest) :-
+    shared_file_or_skip('robcog/u_0_EventData.owl', U0),
+    shared_file_or_skip('robcog/u_1_EventData.owl', U1),
+    rdf_bowls(U0, B0), rdf_bowls(U1, B1),
+    append(B0, B1, B01), msort(B0, E0), msort(B01, E01),
+    temp_store(Db),
+    setup_call_cleanup(
+        placekb_open(Db, [create(true)]),
+        ( placekb_ingest(U0, []),
+          findall(B, obj_type(B, knowrob:'Bowl'), G0a), msort(G0a, G0),
+          assertion(G0 == E0),
+          once(obj_type(_, knowrob:'Bowl')),
+          placekb_ingest(U1, []),
+          findall(B, obj_type(B, knowrob:'Bowl'), G1a), msort(G1a, G1),
+          assertion(G1 == E01)
+        ),
+        ( placekb_close,
+          forall(member(Suffix, ['', '-wal', '-shm']),
+                 ( atom_concat(Db, Suffix, F), ( exists_file(F) -> delete_file(F) ; true ) )) )).
+
+:- end_tests(knowrob_type_cache).
