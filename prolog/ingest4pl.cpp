@@ -40,9 +40,11 @@ atom_t status_atom(ingest::EpisodeResult::Status s) {
   return 0;
 }
 
-// Report = [episode(Name, Status, Events, Samples), ...], Status = added | unchanged |
-// replaced | failed(Message).
+// Report = [episode(Name, Status, Events, Samples), ..., ontology(Name, Status, Classes),
+// ...], Status = added | unchanged | replaced | failed(Message) (an ontology never fails
+// alone: its error raises).
 bool unify_report(term_t t, const ingest::Report& report) {
+  using Status = ingest::EpisodeResult::Status;
   static const functor_t f_episode = functor("episode", 4), f_failed = functor("failed", 1);
   term_t list = PL_copy_term_ref(t);
   term_t head = PL_new_term_ref();
@@ -59,6 +61,17 @@ bool unify_report(term_t t, const ingest::Report& report) {
         !check(PL_unify_term(head, PL_FUNCTOR, f_episode, PL_UTF8_CHARS, ep.name.c_str(), PL_TERM,
                              status, PL_INT64, static_cast<int64_t>(ep.events), PL_INT64,
                              static_cast<int64_t>(ep.samples)))) {
+      return false;
+    }
+  }
+  static const functor_t f_ontology = functor("ontology", 3);
+  for (const auto& o : report.ontologies) {
+    const atom_t s = o.status == db::OntologyStatus::Unchanged  ? status_atom(Status::Unchanged)
+                     : o.status == db::OntologyStatus::Replaced ? status_atom(Status::Replaced)
+                                                                : status_atom(Status::Added);
+    if (!check(PL_unify_list(list, head, list)) ||
+        !check(PL_unify_term(head, PL_FUNCTOR, f_ontology, PL_UTF8_CHARS, o.name.c_str(), PL_ATOM,
+                             s, PL_INT64, static_cast<int64_t>(o.classes)))) {
       return false;
     }
   }

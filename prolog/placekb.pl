@@ -314,7 +314,9 @@ placekb_statistics(Statistic) :-
 %       Report and skip bad episodes (default false: the first one raises an error).
 %     - report(-Report)
 %       Report is a list of episode(Name, Status, Events, Samples), Status one of
-%       `added`, `unchanged`, `replaced` or failed(Message).
+%       `added`, `unchanged`, `replaced` or failed(Message), followed by one
+%       ontology(FileName, Status, Classes) per ontology file (SPEC §9), Status one of
+%       `added`, `unchanged`, `replaced`.
 %
 %   Failed episodes under keep_going(true) are also printed as warnings.
 

@@ -415,7 +415,8 @@ test(ontology_remove_and_reingest) :-
     assertion(N1 == 94),                          % the experiments are Events through it
     shared_file_or_skip('knowrob/unreal_events.owl', F),
     placekb_ingest(F, []),
-    placekb_ingest(F, []),                        % a no-op
+    placekb_ingest(F, [report(R)]),               % a no-op, and says so (18: its owl:Class count)
+    assertion(R == [ontology('unreal_events.owl', unchanged, 18)]),
     aggregate_all(count, event_type(_, knowrob:'Event'), N2),
     assertion(N2 == 97).
 
