@@ -16,6 +16,7 @@
 #include "db/store.h"
 #include "generator/generator.h"
 #include "learner/evaluate.h"
+#include "learner/footprint.h"
 
 namespace {
 
@@ -28,6 +29,7 @@ struct Options {
   std::string footprints;
   std::string seats_from = "auto";
   std::string only;
+  std::string model = "both";
   cli::KeyOptions key;
 };
 
@@ -58,10 +60,10 @@ std::string json_score(const learner::FitScore& s) {
   return fmt::format(
       R"({{"scored":{},"uniform":{},"silhouette":{},"bic":{},"silhouette_median":{},)"
       R"("bic_median":{},"silhouette_wins_pct":{},"bic_wins_pct":{},"silhouette_k":{},)"
-      R"("bic_k":{}}})",
+      R"("bic_k":{},"arrangement":{},"arrangement_median":{},"arrangement_wins_pct":{}}})",
       s.scored, num(s.uniform), num(s.silhouette), num(s.bic), num(s.silhouette_median),
-      num(s.bic_median), num(s.silhouette_wins), num(s.bic_wins), num(s.silhouette_k),
-      num(s.bic_k));
+      num(s.bic_median), num(s.silhouette_wins), num(s.bic_wins), num(s.silhouette_k), num(s.bic_k),
+      num(s.arrangement), num(s.arrangement_median), num(s.arrangement_wins));
 }
 
 void print_json(const learner::EvalReport& r) {
@@ -111,6 +113,28 @@ void print_json(const learner::EvalReport& r) {
     }
     out += "}}";
   }
+  if (r.arrangement) {
+    const auto& a = *r.arrangement;
+    out += fmt::format(R"(,"arrangement":{{"learned_seats":{},"target":{},"sims":[)",
+                       a.learned_seats, cli::json_string(a.target));
+    for (size_t i = 0; i < a.sims.size(); ++i) {
+      const auto& m = a.sims[i];
+      out += fmt::format(
+          R"({}{{"seats":{},"runs":{},"requested":{},"placed":{},"placed_pct":{},)"
+          R"("overlap_pairs":{},"runs_with_overlap":{},"judged":{},"correct":{},"correct_pct":{},)"
+          R"("by_object":{{)",
+          i ? "," : "", m.seats, m.runs, m.requested, m.placed, num(m.placed_pct()),
+          m.overlap_pairs, m.runs_with_overlap, m.judged, m.correct, num(m.correct_pct()));
+      bool first = true;
+      for (const auto& [n, c] : m.by_object) {
+        out += fmt::format(R"({}{}:{{"correct":{},"judged":{}}})", first ? "" : ",",
+                           cli::json_string(n), c.first, c.second);
+        first = false;
+      }
+      out += "}}";
+    }
+    out += "]}";
+  }
   fmt::print("{}}}\n", out);
 }
 
@@ -123,16 +147,21 @@ void print_table(const learner::EvalReport& r) {
     for (const auto& [s, b] : f.boxes)
       fmt::print("    uniform baseline on {}: box x [{:.3f}, {:.3f}] y [{:.3f}, {:.3f}] ({})\n", s,
                  b.xmin, b.xmax, b.ymin, b.ymax, f.box_source.at(s));
-    fmt::print("    columns: mean, median, % of placements above uniform, mean k over folds\n");
-    fmt::print("{:<31} {:>4} {:>7} | {:>7} {:>7} {:>5} {:>4} | {:>8} {:>7} {:>5} {:>4}\n", "type",
-               "n", "uniform", "sil", "median", "win%", "k", "bic", "median", "win%", "k");
+    fmt::print(
+        "    columns: mean, median, % of placements above uniform (, mean k over folds);\n"
+        "    sil and bic: the thesis model (SPEC 5), arr: the arrangement model (SPEC 8)\n");
+    fmt::print(
+        "{:<31} {:>4} {:>7} | {:>7} {:>7} {:>5} | {:>7} {:>7} {:>5} {:>4} | {:>8} {:>7} {:>5} "
+        "{:>4}\n",
+        "type", "n", "uniform", "arr", "median", "win%", "sil", "median", "win%", "k", "bic",
+        "median", "win%", "k");
     auto row = [](const std::string& name, const learner::FitScore& s) {
       fmt::print(
-          "{:<31} {:>4} {:>7.2f} | {:>7.2f} {:>7.2f} {:>5.0f} {:>4.1f} | {:>8.2f} {:>7.2f} "
-          "{:>5.0f} "
-          "{:>4.1f}\n",
-          name, s.scored, s.uniform, s.silhouette, s.silhouette_median, s.silhouette_wins,
-          s.silhouette_k, s.bic, s.bic_median, s.bic_wins, s.bic_k);
+          "{:<31} {:>4} {:>7.2f} | {:>7.2f} {:>7.2f} {:>5.0f} | {:>7.2f} {:>7.2f} {:>5.0f} "
+          "{:>4.1f} | {:>8.2f} {:>7.2f} {:>5.0f} {:>4.1f}\n",
+          name, s.scored, s.uniform, s.arrangement, s.arrangement_median, s.arrangement_wins,
+          s.silhouette, s.silhouette_median, s.silhouette_wins, s.silhouette_k, s.bic, s.bic_median,
+          s.bic_wins, s.bic_k);
     };
     for (const auto& [t, s] : f.types) row(t, s);
     row("overall", f.overall);
@@ -156,6 +185,23 @@ void print_table(const learner::EvalReport& r) {
     fmt::print("overlapping pairs per run: {:.2f} (runs with any: {:.1f} %)\n",
                s.overlaps_per_run(), s.overlap_run_pct());
     for (const auto& [p, n] : s.overlaps_by_pair) fmt::print("    {}: {}\n", p, n);
+  }
+  if (r.arrangement) {
+    const auto& a = *r.arrangement;
+    fmt::print(
+        "\n(c) arrangement model (examples/set_table.pl today): {} learned seats; relative-correct "
+        "against {}\n",
+        a.learned_seats, a.target);
+    fmt::print("{:>5}  {:>15}  {:>8}  {:>12}  {:>16}  {}\n", "seats", "placed", "placed%",
+               "overlaps/run", "relative-correct", "by object");
+    for (const auto& m : a.sims) {
+      std::string by;
+      for (const auto& [n, c] : m.by_object)
+        by += fmt::format("{}{} {}/{}", by.empty() ? "" : ", ", n, c.first, c.second);
+      fmt::print("{:>5}  {:>15}  {:>7.1f}%  {:>12.2f}  {:>15.1f}%  {}\n", m.seats,
+                 fmt::format("{} of {}", m.placed, m.requested), m.placed_pct(),
+                 m.runs ? double(m.overlap_pairs) / m.runs : 0.0, m.correct_pct(), by);
+    }
   }
 }
 
@@ -194,6 +240,13 @@ const cli::Registrar reg{
           ->check(CLI::PositiveNumber);
       sub.add_option("--only", o->only, "Run only the held-out fit or only the simulation")
           ->check(CLI::IsMember({"fit", "sim"}));
+      sub.add_option("--model", o->model,
+                     "thesis: the thesis model only; arrangement or both (default): both, side "
+                     "by side")
+          ->check(CLI::IsMember({"thesis", "arrangement", "both"}));
+      sub.add_option("--max-seats", o->eval.max_seat_rounds,
+                     "The arrangement simulation sets 1..N seats")
+          ->check(CLI::Range(1, 64));
       o->key.add(sub);
       return [o](const cli::Context& ctx) {
         db::OpenOptions oo;
@@ -205,8 +258,10 @@ const cli::Registrar reg{
         if (e.objects.empty()) throw Error(Error::Kind::Usage, "--objects: give at least one");
         e.bowl = e.objects.front();
         if (std::find(e.objects.begin(), e.objects.end(), "spoon") == e.objects.end()) e.spoon = "";
+        e.footprints = learner::load_footprints(store);  // the store's; --footprints overrides
         if (!o->footprints.empty())
           e.footprints = learner::read_footprints(o->footprints, e.footprints);
+        e.arrangement = o->model != "thesis";
         const bool gen =
             o->seats_from == "generator" || (o->seats_from == "auto" && looks_generated(store));
         if (gen) e.seats_truth = generator_seats();

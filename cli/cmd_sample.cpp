@@ -1,7 +1,10 @@
-// `placekb sample TYPE [--placed TYPE:X,Y]... [-n N] [--seed S] [--storage]
-//  [--kitchen..--table..] [--weights learned|uniform] [--json]`: N seeded poses from the
-// costmap of TYPE, one "x y yaw" line each. An empty costmap prints nothing and says so
-// on stderr (exit 0: the query succeeded, nothing is left).
+// `placekb sample TYPE [--placed TYPE:X,Y[,YAW]]... [-n N] [--seed S] [--storage]
+//  [--model thesis|arrangement] [--kitchen..--table..] [--weights learned|uniform] [--json]`:
+// N seeded poses from the costmap of TYPE, one "x y yaw" line each. With the arrangement
+// model (the default once learned) every pose avoids the placed objects' footprints
+// (learner::sample_avoiding; a pose that finds no room after its tries ends the list). An
+// empty costmap prints nothing and says so on stderr (exit 0: the query succeeded,
+// nothing is left).
 #include <fmt/format.h>
 
 #include <memory>
@@ -9,6 +12,7 @@
 #include "cli/command.h"
 #include "cli/costmap_options.h"
 #include "db/store.h"
+#include "learner/arrangement.h"
 #include "learner/costmap.h"
 #include "learner/sampling.h"
 
@@ -24,6 +28,7 @@ struct Options {
   uint64_t seed = 0;
   std::string weights = "learned";
   bool json = false;
+  cli::ModelOption model;
 };
 
 const cli::Registrar reg{
@@ -37,19 +42,41 @@ const cli::Registrar reg{
           ->check(CLI::IsMember({"learned", "uniform"}));
       sub.add_flag("--json", o->json, "JSON output");
       o->key.add(sub);
+      o->model.add(sub);
       return [o](const cli::Context& ctx) {
         auto placed = cli::parse_placed(o->placed);
         db::OpenOptions oo;
         oo.read_only = true;
         auto store = db::Store::open(ctx.db_path, oo);
         learner::CostmapEngine engine(store);
-        auto cm = engine.query({o->type, engine.resolve_key(o->key.filter()), o->key.role(),
-                                std::move(placed), learner::parse_weights(o->weights)});
+        const learner::Key key = engine.resolve_key(o->key.filter());
         std::vector<learner::Pose> poses;
-        if (cm.components.empty())
-          fmt::print(stderr, "empty costmap for {}: no component is left\n", cm.type);
-        else
-          poses = learner::sample_poses(cm.components, o->n, o->seed);
+        learner::ArrangementEngine ae(store);
+        const learner::Arrangement* arr =
+            o->model.model == "thesis" || o->key.storage ? nullptr : ae.arrangement(key);
+        if (o->model.model == "arrangement" ||
+            (o->model.model == "auto" && arr && !ae.resolve(*arr, o->type).empty())) {
+          auto am = ae.query(key, o->type, cli::parse_placed_poses(o->placed));
+          learner::Sampler smp(o->seed);
+          for (size_t i = 0; i < o->n && !am.components.empty(); ++i) {
+            auto p = learner::sample_avoiding(am.components, am.footprint, am.keepout, smp);
+            if (!p) {
+              fmt::print(stderr, "no pose for {} avoids the placed objects after {} tries\n",
+                         am.type, learner::kMaxTries);
+              break;
+            }
+            poses.push_back(*p);
+          }
+          if (am.components.empty())
+            fmt::print(stderr, "empty costmap for {}: no seat is left\n", am.type);
+        } else {
+          auto cm = engine.query(
+              {o->type, key, o->key.role(), std::move(placed), learner::parse_weights(o->weights)});
+          if (cm.components.empty())
+            fmt::print(stderr, "empty costmap for {}: no component is left\n", cm.type);
+          else
+            poses = learner::sample_poses(cm.components, o->n, o->seed);
+        }
         if (o->json) {
           std::string out = "[";
           for (size_t i = 0; i < poses.size(); ++i)

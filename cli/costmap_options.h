@@ -8,11 +8,13 @@
 
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "base/error.h"
+#include "learner/arrangement.h"
 #include "learner/costmap.h"
 #include "learner/grid.h"
 
@@ -46,17 +48,56 @@ inline double parse_coordinate(const std::string& s, const std::string& whole) {
   return v;
 }
 
-// "BowlLarge:-0.75,1.06" -> {BowlLarge, -0.75, 1.06}; Error(Usage) when malformed.
-inline learner::PlacedObject parse_placed(const std::string& s) {
+// "BowlLarge:-0.75,1.06" -> {BowlLarge, -0.75, 1.06}; "SpoonSoup:-0.6,1.2,1.57" also
+// gives the yaw (*yaw, when asked for; the thesis model ignores it). Error(Usage) when
+// malformed or not finite.
+inline learner::PlacedObject parse_placed(const std::string& s,
+                                          std::optional<double>* yaw = nullptr) {
   const auto colon = s.rfind(':');
   if (colon == std::string::npos || colon == 0)
-    throw Error(Error::Kind::Usage, fmt::format("--placed {}: expected TYPE:X,Y", s));
-  const std::string xy = s.substr(colon + 1);
+    throw Error(Error::Kind::Usage, fmt::format("--placed {}: expected TYPE:X,Y[,YAW]", s));
+  std::string xy = s.substr(colon + 1);
   const auto comma = xy.find(',');
   if (comma == std::string::npos)
-    throw Error(Error::Kind::Usage, fmt::format("--placed {}: expected TYPE:X,Y", s));
-  return {s.substr(0, colon), parse_coordinate(xy.substr(0, comma), s),
-          parse_coordinate(xy.substr(comma + 1), s)};
+    throw Error(Error::Kind::Usage, fmt::format("--placed {}: expected TYPE:X,Y[,YAW]", s));
+  std::optional<double> w;
+  if (const auto second = xy.find(',', comma + 1); second != std::string::npos) {
+    w = parse_coordinate(xy.substr(second + 1), s);
+    xy = xy.substr(0, second);
+  }
+  learner::PlacedObject p{s.substr(0, colon), parse_coordinate(xy.substr(0, comma), s),
+                          parse_coordinate(xy.substr(comma + 1), s)};
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || (w && !std::isfinite(*w)))
+    throw Error(Error::Kind::Usage, fmt::format("--placed {}: coordinates must be finite", s));
+  if (yaw) *yaw = w;
+  return p;
+}
+
+// --model thesis|arrangement (default: arrangement where it is learned for the key and
+// the type, SPEC §8).
+struct ModelOption {
+  std::string model = "auto";
+  void add(CLI::App& sub) {
+    sub.add_option("--model", model,
+                   "thesis (SPEC 5) or arrangement (SPEC 8; the default once learned)")
+        ->check(CLI::IsMember({"auto", "thesis", "arrangement"}));
+  }
+};
+
+inline std::vector<learner::PlacedPose> parse_placed_poses(const std::vector<std::string>& v) {
+  std::vector<learner::PlacedPose> out;
+  for (const auto& s : v) {
+    std::optional<double> yaw;
+    auto p = parse_placed(s, &yaw);
+    out.push_back({p.type, p.x, p.y, yaw});
+  }
+  return out;
+}
+
+inline std::string json_footprint(const learner::Footprint& f) {
+  if (f.shape == learner::Footprint::Shape::Circle)
+    return fmt::format(R"({{"shape":"circle","diameter":{}}})", f.length);
+  return fmt::format(R"({{"shape":"box","length":{},"width":{}}})", f.length, f.width);
 }
 
 inline std::vector<learner::PlacedObject> parse_placed(const std::vector<std::string>& v) {

@@ -17,7 +17,7 @@
 
 namespace placekb::db {
 
-const std::array<std::string_view, 1> kMigrations = {
+const std::array<std::string_view, 2> kMigrations = {
     // ---- version 1 ---------------------------------------------------------------
     R"sql(
 CREATE TABLE episodes(
@@ -211,6 +211,86 @@ CREATE VIEW v_components AS
   SELECT m.kitchen, m.human, m.context, m.table_name, m.type, m.role, c.idx, c.weight,
          c.mean_x, c.mean_y, c.cov_xx, c.cov_xy, c.cov_yy, c.yaw_mu, c.yaw_kappa, c.n
   FROM models m JOIN model_components c ON c.model_pk = m.pk;
+)sql",
+    // ---- version 2: the arrangement model (SPEC §8) -----------------------------
+    R"sql(
+-- Each type's outline on the table: circle(length = diameter) or box(length along the
+-- object's yaw, width across), metres. '*' is the fallback for types without a row.
+CREATE TABLE footprints(
+  type     TEXT PRIMARY KEY,
+  shape    TEXT NOT NULL CHECK (shape IN ('circle','box')),
+  length   REAL NOT NULL CHECK (length > 0),
+  width    REAL NOT NULL CHECK (width > 0),
+  builtin  INTEGER NOT NULL DEFAULT 0
+);
+INSERT INTO footprints(type, shape, length, width, builtin) VALUES
+  ('BowlLarge','circle',0.16,0.16,1), ('PlateClassic28','circle',0.28,0.28,1),
+  ('SpoonSoup','box',0.18,0.04,1), ('SpoonDessert','box',0.14,0.03,1),
+  ('KnifeTable','box',0.22,0.025,1), ('ForkTable','box',0.19,0.03,1),
+  ('Cup','circle',0.09,0.09,1), ('GlassRound','circle',0.08,0.08,1),
+  ('GlassTall','circle',0.07,0.07,1),
+  ('JaNougatBits','box',0.19,0.07,1), ('KoellnMuesliKnusperHonigNuss','box',0.19,0.07,1),
+  ('KoellnMuesliCranberry','box',0.19,0.07,1),
+  ('BaerenMarkeFrischeAlpenmilch38','box',0.07,0.07,1), ('HohesCOrange','circle',0.08,0.08,1),
+  ('*','circle',0.10,0.10,1);
+
+-- Placement classes (dish, cutlery, drink, shared, ...): seats are learned from dish and
+-- cutlery; shared objects belong to the table; a sparse type borrows its class's shape.
+CREATE TABLE placement_classes(
+  type     TEXT PRIMARY KEY,
+  class    TEXT NOT NULL,
+  builtin  INTEGER NOT NULL DEFAULT 0
+);
+INSERT INTO placement_classes(type, class, builtin) VALUES
+  ('BowlLarge','dish',1), ('PlateClassic28','dish',1),
+  ('SpoonSoup','cutlery',1), ('SpoonDessert','cutlery',1), ('KnifeTable','cutlery',1),
+  ('ForkTable','cutlery',1),
+  ('Cup','drink',1), ('GlassRound','drink',1), ('GlassTall','drink',1),
+  ('BaerenMarkeFrischeAlpenmilch38','shared',1), ('JaNougatBits','shared',1),
+  ('KoellnMuesliKnusperHonigNuss','shared',1), ('KoellnMuesliCranberry','shared',1),
+  ('HohesCOrange','shared',1);
+
+-- Learned seats per key: a pose (x, y, facing: from the person into the table) and the
+-- seat's weight (its share of the dish and cutlery placements, smoothed).
+CREATE TABLE seats(
+  kitchen TEXT NOT NULL, human TEXT NOT NULL, context TEXT NOT NULL, table_name TEXT NOT NULL,
+  idx     INTEGER NOT NULL,
+  x REAL NOT NULL, y REAL NOT NULL, facing REAL NOT NULL,
+  weight  REAL NOT NULL,
+  n       INTEGER NOT NULL,
+  PRIMARY KEY (kitchen, human, context, table_name, idx)
+) WITHOUT ROWID;
+
+-- Relative placement models. anchor '' is a type's own model: components in the seat frame
+-- (r = along the seat's right, f = forward; yaw relative to facing), or in the map frame when
+-- scope is 'table' (shared objects). anchor A is the offset model of the type relative to
+-- a placed A at the same seat (seat frame). seat_weights: per seat, the type's weight.
+CREATE TABLE arrangement_models(
+  kitchen TEXT NOT NULL, human TEXT NOT NULL, context TEXT NOT NULL, table_name TEXT NOT NULL,
+  type    TEXT NOT NULL,
+  anchor  TEXT NOT NULL DEFAULT '',
+  seat    INTEGER NOT NULL DEFAULT -1,   -- offsets: the seat's own (shrunk), -1 pooled
+  anchor_class TEXT NOT NULL DEFAULT '',
+  scope   TEXT NOT NULL CHECK (scope IN ('seat','table')),
+  choice  TEXT NOT NULL,                 -- how the shape was chosen: own k/floor, borrowed, ...
+  n       INTEGER NOT NULL,
+  spread  REAL NOT NULL DEFAULT 0,       -- sum_k pi_k sqrt(det S_k)
+  seat_weights TEXT NOT NULL DEFAULT '', -- space-separated weights, one per seat
+  PRIMARY KEY (kitchen, human, context, table_name, type, anchor, seat)
+) WITHOUT ROWID;
+
+CREATE TABLE arrangement_components(
+  kitchen TEXT NOT NULL, human TEXT NOT NULL, context TEXT NOT NULL, table_name TEXT NOT NULL,
+  type    TEXT NOT NULL,
+  anchor  TEXT NOT NULL DEFAULT '',
+  seat    INTEGER NOT NULL DEFAULT -1,
+  idx     INTEGER NOT NULL,
+  weight  REAL NOT NULL,
+  mean_r REAL NOT NULL, mean_f REAL NOT NULL,
+  cov_rr REAL NOT NULL, cov_rf REAL NOT NULL, cov_ff REAL NOT NULL,
+  yaw_mu REAL NOT NULL, yaw_kappa REAL NOT NULL,
+  PRIMARY KEY (kitchen, human, context, table_name, type, anchor, seat, idx)
+) WITHOUT ROWID;
 )sql",
 };
 

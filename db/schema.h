@@ -7,6 +7,6 @@
 
 namespace placekb::db {
 
-extern const std::array<std::string_view, 1> kMigrations;
+extern const std::array<std::string_view, 2> kMigrations;
 
 }  // namespace placekb::db

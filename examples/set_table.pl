@@ -2,9 +2,12 @@
 %
 % For each seat round and each object of a setting (by default a bowl, a spoon and a
 % cup), it asks placement_costmap/3 where the object goes given every object placed so
-% far, samples one pose from the answer (costmap_sample/2) and places the object there.
-% An empty costmap (nothing left to propose) or a type without a model leaves the object
-% unplaced; a real planner would fall back to its own heuristics.
+% far (with the yaw it was placed at, placed/4), samples one pose from the answer
+% (costmap_sample/2) and places the object there. With the arrangement model (the
+% default once learned, SPEC §8) the costmap is the next seat's place setting, anchored
+% on what stands there, and the sample never overlaps a placed object. An empty costmap
+% (no seat left), a sample that finds no free room, or a type without a model leaves the
+% object unplaced; a real planner would fall back to its own heuristics.
 %
 % Run it on a store with learned models (e.g. the one `placekb demo` makes):
 %
@@ -12,8 +15,10 @@
 %         --db placekb-demo/demo.db --seats 4 --seed 1
 %
 % Options: --db FILE (default $PLACEKB_DB, else placekb.db), --seats N (4), --seed S (0),
-% --objects bowl,spoon,cup, and --kitchen K --human H --context C --table T when the
-% store holds several keys. The same seed gives the same plan; `placekb evaluate` runs
+% --objects bowl,spoon,cup, --order given|learned (learned: the objects in the order the
+% demonstrations placed them, placement_order/2; needs episodes), --model
+% thesis|arrangement, and --kitchen K --human H --context C --table T when the store
+% holds several keys. The same seed gives the same plan; `placekb evaluate` runs
 % exactly this logic (learner::plan_table) in C++, its run r with seed S + r.
 %
 % As a library: use_module(examples/set_table) gives set_table/4 without running main.
@@ -29,7 +34,7 @@
 %
 %   Plan is a list of step(Round, Object, Pose), one per seat round 1..Seats and object
 %   of Objects in order, where Pose is pose(X, Y, Yaw) or `none` (nothing placed).
-%   Options are passed to placement_costmap/3 (kitchen(K), human(H), ...).
+%   Options are passed to placement_costmap/3 (kitchen(K), human(H), model(M), ...).
 set_table(Seats, Objects, Options, Plan) :-
     must_be(positive_integer, Seats),
     must_be(list, Objects),
@@ -42,18 +47,21 @@ set_seat(Objects, Options, Round, Placed0-Steps0, Placed-Steps) :-
 % The accumulator is PlacedSoFar-Difference list of steps.
 place(Round, Options, Object, Placed0-[step(Round, Object, Pose)|Steps], Placed-Steps) :-
     propose(Object, Options, Placed0, Pose),
-    (   Pose = pose(X, Y, _)
-    ->  append(Placed0, [placed(Object, X, Y)], Placed)
+    (   Pose = pose(X, Y, Yaw)
+    ->  append(Placed0, [placed(Object, X, Y, Yaw)], Placed)
     ;   Placed = Placed0
     ).
 
 % One sampled pose from the costmap of Object given the placed objects, or `none`.
+% Both costmap forms (thesis costmap/2, arrangement costmap/3) are read alike.
 propose(Object, Options, Placed, Pose) :-
     catch(placement_costmap(Object, [placed(Placed), grid(false)|Options], Costmap),
           error(existence_error(_, _), _),
           Costmap = none),
-    (   Costmap = costmap([_|_], _)
-    ->  costmap_sample(Costmap, Pose)
+    (   Costmap \== none,
+        costmap_components(Costmap, [_|_]),
+        costmap_sample(Costmap, Pose0)
+    ->  Pose = Pose0
     ;   Pose = none
     ).
 
@@ -71,8 +79,9 @@ main(Argv) :-
     (   parse_args(Argv, Opts)
     ->  true
     ;   format(user_error, "usage: set_table.pl -- [--db FILE] [--seats N] [--seed S] \c
-                            [--objects a,b,c] [--kitchen K] [--human H] [--context C] \c
-                            [--table T]~n", []),
+                            [--objects a,b,c] [--order given|learned] \c
+                            [--model thesis|arrangement] [--kitchen K] [--human H] \c
+                            [--context C] [--table T]~n", []),
         halt(2)
     ),
     (   option(db(Db), Opts) -> true
@@ -81,11 +90,17 @@ main(Argv) :-
     ),
     option(seats(Seats), Opts, 4),
     option(seed(Seed), Opts, 0),
-    option(objects(Objects), Opts, [bowl, spoon, cup]),
+    option(objects(Objects0), Opts, [bowl, spoon, cup]),
     include([O]>>(functor(O, N, 1), memberchk(N, [kitchen, human, context, table])), Opts, Key),
+    include([O]>>(functor(O, model, 1)), Opts, Model),
+    append(Key, Model, QueryOptions),
     placekb_open(Db, [read_only(true)]),
+    (   option(order(learned), Opts)
+    ->  placement_order([objects(Objects0)|Key], Objects)
+    ;   Objects = Objects0
+    ),
     costmap_seed(Seed),
-    set_table(Seats, Objects, Key, Plan),
+    set_table(Seats, Objects, QueryOptions, Plan),
     print_plan(Db, Seats, Seed, Plan),
     placekb_close.
 
@@ -96,6 +111,10 @@ parse_args(['--seats', N|T], [seats(V)|O]) :- !, atom_number(N, V), integer(V), 
 parse_args(['--seed', N|T], [seed(V)|O]) :- !, atom_number(N, V), integer(V), V >= 0,
     parse_args(T, O).
 parse_args(['--objects', L|T], [objects(Os)|O]) :- !, atomic_list_concat(Os, ',', L),
+    parse_args(T, O).
+parse_args(['--order', W|T], [order(W)|O]) :- !, memberchk(W, [given, learned]),
+    parse_args(T, O).
+parse_args(['--model', M|T], [model(M)|O]) :- !, memberchk(M, [thesis, arrangement]),
     parse_args(T, O).
 parse_args([Flag, V|T], [Opt|O]) :-
     memberchk(Flag-Name, ['--kitchen'-kitchen, '--human'-human, '--context'-context,

@@ -152,9 +152,14 @@ struct Pose {
   double x, y, z, yaw;
 };
 
+// The episode's seats: the layout (opts.table_seats of layout_seats()), each moved by the
+// seat-pose jitter when one is asked for (drawn only then, so the default files stay
+// what they were).
+thread_local std::vector<Seat> tl_episode_seats;
+
 void place_at_seat(std::vector<Item>& items, Rng& rng, const std::string& type, int seat, double dx,
                    double dy, double right, double fwd, YawRule rule) {
-  const Seat& s = seats()[static_cast<size_t>(seat)];
+  const Seat& s = tl_episode_seats[static_cast<size_t>(seat)];
   const double fx = std::cos(s.facing), fy = std::sin(s.facing);
   const double rx = std::sin(s.facing), ry = -std::cos(s.facing);
   Item it{type, seat, 0, 0, std::nan("")};
@@ -179,9 +184,21 @@ void place_at_seat(std::vector<Item>& items, Rng& rng, const std::string& type, 
   items.push_back(std::move(it));
 }
 
-std::vector<Item> plan(Family fam, Rng& rng, std::vector<int>& used_seats) {
+std::vector<Item> plan(const GenOptions& opts, Family fam, Rng& rng, std::vector<int>& used_seats) {
   std::vector<Item> items;
+  tl_episode_seats = layout_seats(opts.table_seats);
+  if (opts.seat_jitter > 0 || opts.facing_jitter_deg > 0) {
+    for (auto& st : tl_episode_seats) {
+      if (opts.seat_jitter > 0) {
+        st.x += rng.normal(0, opts.seat_jitter);
+        st.y += rng.normal(0, opts.seat_jitter);
+      }
+      if (opts.facing_jitter_deg > 0)
+        st.facing = wrap(st.facing + rng.normal(0, opts.facing_jitter_deg * kPi / 180));
+    }
+  }
   auto one_person = [&](int seat, const std::string& cereal, const std::string& drink) {
+    seat = std::min(seat, static_cast<int>(tl_episode_seats.size()) - 1);  // small layouts
     used_seats = {seat};
     // The person sits a little differently every time: the whole setting shifts.
     double dx = rng.normal(0, 0.02), dy = rng.normal(0, 0.02);
@@ -212,10 +229,20 @@ std::vector<Item> plan(Family fam, Rng& rng, std::vector<int>& used_seats) {
       one_person(0, "JaNougatBits", drink(0.85));
       break;
     case Family::FullBreakfastSetup: {
-      std::vector<int> all = {0, 1, 2, 3};
+      std::vector<int> all;
+      for (int i = 0; i < static_cast<int>(tl_episode_seats.size()); ++i) all.push_back(i);
       for (size_t i = all.size() - 1; i > 0; --i)
         std::swap(all[i], all[static_cast<size_t>(rng.index(static_cast<int>(i) + 1))]);
-      used_seats.assign(all.begin(), all.begin() + 2 + rng.index(3));  // 2..4 seats
+      int count = 0;
+      if (opts.max_seats_per_episode > 0) {  // --seats-per-episode MIN-MAX
+        const int lo = std::max(1, opts.min_seats_per_episode);
+        const int hi = std::max(lo, opts.max_seats_per_episode);
+        count = lo + rng.index(hi - lo + 1);
+      } else {
+        count = 2 + rng.index(3);  // 2..4 seats
+      }
+      count = std::min<int>(count, static_cast<int>(all.size()));
+      used_seats.assign(all.begin(), all.begin() + count);
       struct Setting {
         double dx, dy, side;
         bool dessert;
@@ -338,7 +365,7 @@ class Episode {
     truth_.rate_hz = rng_.uniform(30.0, 90.0);
     used_ids_.insert(island_table().id);
     for (const auto& s : storage_surfaces()) used_ids_.insert(s.id);
-    std::vector<Item> items = plan(fam, rng_, truth_.seats);
+    std::vector<Item> items = plan(opts, fam, rng_, truth_.seats);
     if (opts.seats_random) randomise(items);
     act(items);
   }

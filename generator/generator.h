@@ -31,6 +31,14 @@ struct GenOptions {
   int episodes = 36;    // >= 1; the four families in the thesis's proportions 5:11:9:11
   uint64_t seed = 1;
   bool seats_random = false;  // destinations uniform on the table: no structure to learn
+  // The arrangement model's test data (issue 12). The layout's seats: the first
+  // table_seats of layout_seats(6). Full-breakfast episodes set min..max of them
+  // (0 = the thesis-like 2..4); the one-person families keep their seats. Every seat of an
+  // episode moves by N(0, seat_jitter) m in x and y and N(0, facing_jitter_deg) in facing.
+  // The defaults reproduce the files of earlier versions exactly.
+  int table_seats = 4;
+  int min_seats_per_episode = 0, max_seats_per_episode = 0;
+  double seat_jitter = 0, facing_jitter_deg = 0;
   // Called after each episode with (episodes done, total); may be empty.
   std::function<void(int, int)> progress;
 };
@@ -63,6 +71,9 @@ struct Seat {
 const Surface& island_table();                   // id "IslandArea"
 const std::vector<Surface>& storage_surfaces();  // drawers and fridge shelves
 const std::vector<Seat>& seats();                // four seats
+// The first n (1..6) seats of the generator's largest layout: seats(), then left_top
+// (-1.148, 1.772, facing 0) and top_end (-0.910, 2.900, facing -pi/2).
+std::vector<Seat> layout_seats(int n);
 
 enum class Family { HumanMuesli, RobMuesli, RightSideTableMuesli, FullBreakfastSetup };
 inline constexpr std::array<Family, 4> kFamilies = {Family::HumanMuesli, Family::RobMuesli,

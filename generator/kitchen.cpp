@@ -47,6 +47,16 @@ const std::vector<Seat>& seats() {
   return s;
 }
 
+std::vector<Seat> layout_seats(int n) {
+  constexpr double pi = std::numbers::pi;
+  if (n < 1 || n > 6) throw Error(Error::Kind::Usage, "--table-seats must be 1..6");
+  std::vector<Seat> s = seats();
+  s.push_back({"left_top", -1.148, 1.772, 0.0, "x_min"});
+  s.push_back({"top_end", -0.910, 2.900, -pi / 2, "y_max"});
+  s.resize(static_cast<size_t>(n));
+  return s;
+}
+
 const char* family_name(Family f) {
   switch (f) {
     case Family::HumanMuesli:

@@ -12,6 +12,7 @@
 #include "base/error.h"
 #include "db/placements.h"
 #include "db/surfaces.h"
+#include "learner/arrangement.h"
 #include "learner/gaussian.h"
 
 namespace placekb::learner {
@@ -180,15 +181,45 @@ FitReport held_out_fit(const db::Store& store, const Key& key, const EvalOptions
   std::map<std::string, std::vector<size_t>> by_type;
   for (size_t j = 0; j < rows.size(); ++j) by_type[rows[j].type].push_back(j);
 
-  double all_u = 0, all_s = 0, all_b = 0;
+  // The arrangement model of each fold, fitted on every type's training rows.
+  std::vector<std::optional<Arrangement>> arr(static_cast<size_t>(r.folds));
+  if (o.arrangement) {
+    const ClassTable classes = load_classes(store);
+    std::map<std::string, int> loc;
+    for (const auto& p : rows) ++loc[*p.to_location];
+    const std::optional<Box> table = db::surface_extent(store, key.kitchen, mode(loc));
+    for (int f = 0; f < r.folds; ++f) {
+      std::vector<ArrangementPoint> pts;
+      for (size_t j = 0; j < rows.size(); ++j) {
+        if (fold[j] == f) continue;
+        ArrangementPoint a;
+        a.type = rows[j].type;
+        a.x = rows[j].to->x;
+        a.y = rows[j].to->y;
+        if (std::isfinite(rows[j].to->yaw)) a.yaw = rows[j].to->yaw;
+        a.episode = rows[j].episode_id;
+        pts.push_back(std::move(a));
+      }
+      try {
+        ArrangementOptions ao;
+        ao.seed = o.seed;
+        arr[static_cast<size_t>(f)] = fit_arrangement(pts, classes, o.footprints, table, ao);
+      } catch (const Error& e) {
+        if (e.kind() != Error::Kind::InvalidInput) throw;  // no dishes or cutlery: none
+      }
+    }
+  }
+
+  double all_u = 0, all_s = 0, all_b = 0, all_a = 0;
   int all_n = 0;
-  std::vector<double> all_ls, all_lb, all_uu;
+  std::vector<double> all_ls, all_lb, all_uu, all_la;
   double all_ks = 0, all_kb = 0;
   int all_fits = 0;
   for (const auto& [type, idx] : by_type) {
     FitScore sc;
     double su = 0, ss = 0, sb = 0, ks = 0, kb = 0;
-    std::vector<double> ls, lb;
+    std::vector<double> ls, lb, la;
+    double sa = 0;
     int fits = 0;
     const std::string& surface = dest.at(type);
     const double uniform = -std::log(area(boxes.box.at(surface)));
@@ -230,6 +261,13 @@ FitReport held_out_fit(const db::Store& store, const Key& key, const EvalOptions
         lb.push_back(log_mixture(mb.components, p));
         ss += ls.back();
         sb += lb.back();
+        if (const auto& a = arr[static_cast<size_t>(f)]) {
+          const double v = arrangement_log_density(*a, type, p);
+          la.push_back(std::isfinite(v) ? v : uniform);  // no model: nothing learned
+        } else {
+          la.push_back(uniform);
+        }
+        sa += la.back();
         all_uu.push_back(uniform);
         ++sc.scored;
       }
@@ -242,6 +280,11 @@ FitReport held_out_fit(const db::Store& store, const Key& key, const EvalOptions
     sc.bic_k = kb / fits;
     sc.silhouette_median = median(ls);
     sc.bic_median = median(lb);
+    sc.arrangement = sa / sc.scored;
+    sc.arrangement_median = median(la);
+    sc.arrangement_wins = wins(la, std::vector<double>(la.size(), uniform));
+    all_la.insert(all_la.end(), la.begin(), la.end());
+    all_a += sa;
     sc.silhouette_wins = wins(ls, std::vector<double>(ls.size(), uniform));
     sc.bic_wins = wins(lb, std::vector<double>(lb.size(), uniform));
     all_ls.insert(all_ls.end(), ls.begin(), ls.end());
@@ -264,6 +307,9 @@ FitReport held_out_fit(const db::Store& store, const Key& key, const EvalOptions
     r.overall.bic_k = all_kb / all_fits;
     r.overall.silhouette_median = median(all_ls);
     r.overall.bic_median = median(all_lb);
+    r.overall.arrangement = all_a / all_n;
+    r.overall.arrangement_median = median(all_la);
+    r.overall.arrangement_wins = wins(all_la, all_uu);
     r.overall.silhouette_wins = wins(all_ls, all_uu);
     r.overall.bic_wins = wins(all_lb, all_uu);
   }
@@ -401,6 +447,232 @@ std::vector<PlannedObject> plan_table(CostmapEngine& engine, const Key& key, int
   return out;
 }
 
+std::vector<PlannedObject> plan_table_default(CostmapEngine& engine, ArrangementEngine& arr,
+                                              const Key& key, int seats,
+                                              const std::vector<std::string>& objects,
+                                              Sampler& sampler) {
+  std::vector<PlannedObject> out;
+  std::vector<PlacedPose> placed;
+  const Arrangement* a = arr.arrangement(key);
+  for (int round = 0; round < seats; ++round) {
+    for (const std::string& name : objects) {
+      PlannedObject po;
+      po.round = round;
+      po.name = name;
+      try {
+        if (a && !arr.resolve(*a, name).empty()) {
+          const ArrangementCostmap cm = arr.query(key, name, placed);
+          po.type = cm.type;
+          po.arrangement = true;
+          po.rule = cm.components.empty() ? CostmapRule::Empty : CostmapRule::Relation;
+          if (!cm.components.empty()) {
+            if (auto p = sample_avoiding(cm.components, cm.footprint, cm.keepout, sampler)) {
+              po.pose = *p;
+              po.placed = true;
+            }
+          }
+        } else {
+          std::vector<PlacedObject> pl;
+          for (const auto& p : placed) pl.push_back({p.type, p.x, p.y});
+          const Costmap cm = engine.query({name, key, Role::Destination, pl, Weights::Learned});
+          po.type = cm.type;
+          po.rule = cm.rule;
+          if (!cm.components.empty()) {
+            po.pose = sampler.sample(cm.components);
+            po.placed = true;
+          }
+        }
+        if (po.placed) placed.push_back({name, po.pose.x, po.pose.y, po.pose.yaw});
+      } catch (const Error& e) {
+        if (e.kind() != Error::Kind::NotFound) throw;
+      }
+      out.push_back(std::move(po));
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// A target offset (seat frame) with its relative yaw (nullopt: not judged).
+struct Target {
+  Eigen::Vector2d offset;
+  std::optional<double> yaw;
+};
+
+// Modes of demonstrated offsets: greedy clusters of radius r around the densest points;
+// clusters holding fewer than 10 % of the offsets are dropped.
+std::vector<Target> offset_modes(const std::vector<Eigen::Vector2d>& d,
+                                 const std::vector<std::optional<double>>& yaw, double r) {
+  std::vector<Target> out;
+  std::vector<bool> used(d.size(), false);
+  for (;;) {
+    size_t best = d.size();
+    int bn = 0;
+    for (size_t i = 0; i < d.size(); ++i) {
+      if (used[i]) continue;
+      int n = 0;
+      for (size_t j = 0; j < d.size(); ++j) n += !used[j] && (d[j] - d[i]).norm() <= r;
+      if (n > bn) bn = n, best = i;
+    }
+    if (best == d.size() || bn < std::max<double>(2.0, 0.1 * static_cast<double>(d.size()))) break;
+    Eigen::Vector2d m = Eigen::Vector2d::Zero();
+    double c = 0, sn = 0;
+    int ny = 0;
+    for (size_t j = 0; j < d.size(); ++j) {
+      if (used[j] || (d[j] - d[best]).norm() > r) continue;
+      used[j] = true;
+      m += d[j] / bn;
+      if (yaw[j]) c += std::cos(*yaw[j]), sn += std::sin(*yaw[j]), ++ny;
+    }
+    out.push_back({m, ny ? std::optional<double>(std::atan2(sn, c)) : std::nullopt});
+  }
+  return out;
+}
+
+ArrangementReport simulate_arrangement(const db::Store& store, CostmapEngine& engine,
+                                       const Key& key, const EvalOptions& o, const Box& table) {
+  ArrangementReport rep;
+  ArrangementEngine arr(store);
+  const Arrangement* a = arr.arrangement(key);
+  if (!a) return rep;
+  rep.learned_seats = static_cast<int>(a->seats.size());
+  const FootprintTable& fp = o.footprints;
+  const Rows rows = key_rows(store, key);
+  const bool episodic = !rows.empty() && std::all_of(rows.begin(), rows.end(), [](const auto& p) {
+    return !p.episode.empty();
+  });
+  // The VR types of the objects, as the planner's queries resolve them.
+  std::vector<std::string> types;
+  for (const auto& n : o.objects) types.push_back(arr.resolve(*a, n));
+  const std::string first = types.empty() ? "" : types[0];
+  auto frame_at = [&](const Eigen::Vector2d& b) {
+    return Seat{b.x(), b.y(), facing_from_box(table, b), 1, 0};
+  };
+  // Targets per object (index into objects), from the data.
+  std::map<size_t, std::vector<Target>> targets;
+  std::optional<Model> bowl_model;
+  std::vector<Relation> spoon_rel;
+  std::optional<Model> spoon_model;
+  if (episodic) {
+    rep.target = "demonstrated offsets (episodes)";
+    for (size_t k = 1; k < types.size(); ++k) {
+      std::vector<Eigen::Vector2d> d;
+      std::vector<std::optional<double>> y;
+      const bool box = footprint_of(fp, types[k]).shape == Footprint::Shape::Box;
+      for (const auto& p : rows) {
+        if (p.type != types[k]) continue;
+        const db::Placement* nb = nullptr;
+        double bd = 0.5;
+        for (const auto& q : rows) {
+          if (q.type != first || q.episode != p.episode) continue;
+          const double dd = std::hypot(q.to->x - p.to->x, q.to->y - p.to->y);
+          if (dd < bd) bd = dd, nb = &q;
+        }
+        if (!nb) continue;
+        const Seat s = frame_at({nb->to->x, nb->to->y});
+        d.push_back(to_seat_frame(s, {p.to->x, p.to->y}));
+        y.push_back(box && std::isfinite(p.to->yaw)
+                        ? std::optional<double>(wrap_angle(p.to->yaw - s.facing))
+                        : std::nullopt);
+      }
+      targets[k] = offset_modes(d, y, o.spoon_tolerance / 3);
+    }
+  } else {
+    rep.target = "thesis relation (CSV)";
+    bowl_model = load_model(store, key, first, Role::Destination);
+    const auto sp = std::find(o.objects.begin(), o.objects.end(), o.spoon);
+    if (sp != o.objects.end() && bowl_model) {
+      const std::string st = types[static_cast<size_t>(sp - o.objects.begin())];
+      spoon_model = load_model(store, key, st, Role::Destination);
+      spoon_rel = load_relations(store, key, first, st);
+    }
+  }
+  Sampler sampler;
+  for (int seats = 1; seats <= o.max_seat_rounds; ++seats) {
+    ArrangementSim sim;
+    sim.seats = seats;
+    sim.runs = o.runs;
+    for (int run = 0; run < o.runs; ++run) {
+      sampler.seed(o.seed + static_cast<uint64_t>(run));
+      const auto plan = plan_table_default(engine, arr, key, seats, o.objects, sampler);
+      std::vector<const PlannedObject*> placed;
+      for (const auto& p : plan) {
+        ++sim.requested;
+        if (p.placed) ++sim.placed, placed.push_back(&p);
+      }
+      int pairs = 0;
+      for (size_t i = 0; i < placed.size(); ++i)
+        for (size_t j = i + 1; j < placed.size(); ++j)
+          pairs += footprints_overlap(footprint_of(fp, placed[i]->type), placed[i]->pose,
+                                      footprint_of(fp, placed[j]->type), placed[j]->pose);
+      sim.overlap_pairs += pairs;
+      sim.runs_with_overlap += pairs > 0;
+      // relative correctness, per round against its first object
+      const size_t per = o.objects.size();
+      for (size_t i = 0; i + per <= plan.size(); i += per) {
+        const PlannedObject& b = plan[i];
+        if (!b.placed) continue;
+        const Eigen::Vector2d bp(b.pose.x, b.pose.y);
+        const Seat s = frame_at(bp);
+        const Footprint bfp = footprint_of(fp, b.type);
+        std::vector<Keepout> ko{{b.type, b.pose.x, b.pose.y, b.pose.yaw, bfp}};
+        for (size_t k = 1; k < per; ++k) {
+          const PlannedObject& x = plan[i + k];
+          std::vector<Target> ts;
+          if (episodic) {
+            ts = targets[k];
+          } else if (o.objects[k] == o.spoon && bowl_model && spoon_model) {
+            // the covering bowl component, its related spoon component
+            int cover = -1;
+            double bv = -std::numeric_limits<double>::infinity();
+            for (const auto& c : bowl_model->components) {
+              const double v = std::log(c.weight) + std::log(std::max(normal(c, bp), 1e-300));
+              if (v > bv) bv = v, cover = c.index;
+            }
+            for (const auto& rel : spoon_rel)
+              if (rel.comp_a == cover)
+                for (const auto& bc : bowl_model->components)
+                  for (const auto& sc : spoon_model->components)
+                    if (bc.index == cover && sc.index == rel.comp_b)
+                      ts.push_back({to_seat_frame(s, bp + (sc.mean - bc.mean)), std::nullopt});
+          }
+          if (ts.empty()) continue;
+          ++sim.judged;
+          auto& bo = sim.by_object[o.objects[k]];
+          ++bo.second;
+          if (!x.placed) continue;
+          const Footprint xf = footprint_of(fp, x.type);
+          bool ok = false;
+          for (const auto& t : ts) {
+            Eigen::Vector2d goal = from_seat_frame(s, t.offset);
+            const double gyaw = t.yaw ? s.facing + *t.yaw : x.pose.yaw;
+            const Footprint gf =
+                t.yaw || xf.shape == Footprint::Shape::Circle ? xf : without_yaw(xf);
+            // the nearest pose to the target that clears the bowl
+            for (int rr = 0; rr < 200 && overlaps_keepout(gf, {goal.x(), goal.y(), gyaw}, ko);
+                 ++rr) {
+              const Eigen::Vector2d dir = (goal - bp).norm() > 1e-9
+                                              ? Eigen::Vector2d((goal - bp).normalized())
+                                              : Eigen::Vector2d(1, 0);
+              goal += 0.002 * dir;
+            }
+            const bool near = std::hypot(x.pose.x - goal.x(), x.pose.y - goal.y()) <= 0.05;
+            const bool turned = !t.yaw || xf.shape != Footprint::Shape::Box ||
+                                std::abs(wrap_angle(x.pose.yaw - gyaw)) <= 20 * kPi / 180;
+            ok = ok || (near && turned);
+          }
+          if (ok) ++sim.correct, ++bo.first;
+        }
+      }
+    }
+    rep.sims.push_back(std::move(sim));
+  }
+  return rep;
+}
+
+}  // namespace
+
 EvalReport evaluate(const db::Store& store, const EvalOptions& o) {
   if (o.runs < 0) throw Error(Error::Kind::InvalidArgument, "runs must be >= 0");
   if (o.seats < 1) throw Error(Error::Kind::InvalidArgument, "seats must be >= 1");
@@ -415,6 +687,7 @@ EvalReport evaluate(const db::Store& store, const EvalOptions& o) {
     CostmapEngine engine(store);
     r.key = engine.resolve_key(o.key);
     r.sim = simulate(store, engine, r.key, o);
+    if (o.arrangement) r.arrangement = simulate_arrangement(store, engine, r.key, o, r.sim->table);
   } else {
     r.key = placements_key(store, o.key);
   }

@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "db/store.h"
+#include "learner/arrangement.h"
 #include "learner/costmap.h"
 #include "learner/footprint.h"
 #include "learner/learn.h"
@@ -55,6 +56,7 @@ struct PlannedObject {
   bool placed = false;  // false: empty costmap (or no model), nothing sampled
   CostmapRule rule = CostmapRule::Empty;
   Pose pose;
+  bool arrangement = false;  // answered by the arrangement model
 };
 
 // The set_table logic: for round 0..seats-1 and each object name in order, query the
@@ -63,6 +65,15 @@ struct PlannedObject {
 // costmap or an unknown type leaves the object unplaced and the planner goes on.
 std::vector<PlannedObject> plan_table(CostmapEngine& engine, const Key& key, int seats,
                                       const std::vector<std::string>& objects, Sampler& sampler);
+
+// The set_table logic of examples/set_table.pl as it runs today: placement_costmap/3's
+// default model (the arrangement where it has a model of the name, else the thesis
+// model), placed objects with their sampled yaw, and costmap_sample/2's keep-out sampling
+// (a sample that finds no room leaves the object unplaced).
+std::vector<PlannedObject> plan_table_default(CostmapEngine& engine, ArrangementEngine& arr,
+                                              const Key& key, int seats,
+                                              const std::vector<std::string>& objects,
+                                              Sampler& sampler);
 
 // ---- evaluation ------------------------------------------------------------------
 
@@ -85,10 +96,13 @@ struct EvalOptions {
   std::optional<std::vector<SeatTruth>> seats_truth;            // else from the bowl model
   FootprintTable footprints = default_footprints();
   bool fit = true, simulate = true;  // which parts to run
+  bool arrangement = true;           // also score and simulate the arrangement model
+  int max_seat_rounds = 6;           // the arrangement simulation runs 1..this many seats
 };
 
 struct FitScore {
-  int scored = 0;                                // held-out placements scored
+  int scored = 0;  // held-out placements scored
+  double arrangement = 0, arrangement_median = 0, arrangement_wins = 0;  // model(arrangement)
   double uniform = 0;                            // mean held-out log-likelihood of the baseline
   double silhouette = 0, bic = 0;                // ... of the refitted models
   double silhouette_median = 0, bic_median = 0;  // median held-out log-likelihood
@@ -122,10 +136,36 @@ struct SimReport {
   double overlap_run_pct() const { return runs ? 100.0 * runs_with_overlap / runs : 0; }
 };
 
+// The arrangement model's simulation for one seat count: plan_table_default runs.
+// Relative-correct: each object after the first at a round is judged against the first
+// (the bowl) of its round, in the frame facing into the table across the edge nearest
+// that bowl: on a CSV store (no episodes) only the spoon, against the offset the thesis
+// relation pairs with it (the covering bowl component's related spoon component, mean
+// minus mean); with episodes every object, against the modes of the offsets the
+// demonstrations show (same episode, nearest first-object), within `tolerance` and, for
+// boxes, 20 degrees of the mode's relative yaw. Where the target itself would overlap the
+// bowl, the nearest pose that does not.
+struct ArrangementSim {
+  int seats = 0, runs = 0;
+  int requested = 0, placed = 0;
+  int overlap_pairs = 0, runs_with_overlap = 0;
+  int judged = 0, correct = 0;
+  std::map<std::string, std::pair<int, int>> by_object;  // name -> (correct, judged)
+  double placed_pct() const { return requested ? 100.0 * placed / requested : 0; }
+  double correct_pct() const { return judged ? 100.0 * correct / judged : 0; }
+};
+
+struct ArrangementReport {
+  int learned_seats = 0;
+  std::string target;                // "thesis relation (CSV)" or "demonstrated offsets (episodes)"
+  std::vector<ArrangementSim> sims;  // seats 1..max_seat_rounds
+};
+
 struct EvalReport {
   Key key;
   std::optional<FitReport> fit;
   std::optional<SimReport> sim;
+  std::optional<ArrangementReport> arrangement;
 };
 
 // Runs (a) and/or (b) on the store's placements and models. (b) needs learned models

@@ -147,4 +147,56 @@ bool footprints_overlap(const Footprint& a, const Pose& pa, const Footprint& b, 
   return boxes_overlap(box_corners(a, pa), box_corners(b, pb));
 }
 
+Footprint without_yaw(const Footprint& f) {
+  if (f.shape == Footprint::Shape::Circle) return f;
+  const double d = std::hypot(f.length, f.width);
+  return {Footprint::Shape::Circle, d, d};
+}
+
+const char* shape_name(Footprint::Shape s) {
+  return s == Footprint::Shape::Box ? "box" : "circle";
+}
+
+std::vector<FootprintRow> list_footprints(const db::Store& store) {
+  std::vector<FootprintRow> out;
+  auto q = store.cached("SELECT type, shape, length, width, builtin FROM footprints ORDER BY type");
+  while (q->step()) {
+    FootprintRow r;
+    r.type = q->text(0);
+    r.footprint.shape = q->text(1) == "box" ? Footprint::Shape::Box : Footprint::Shape::Circle;
+    r.footprint.length = q->real(2);
+    r.footprint.width = q->real(3);
+    r.builtin = q->int64(4) != 0;
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+FootprintTable load_footprints(const db::Store& store) {
+  FootprintTable t;
+  for (auto& r : list_footprints(store)) t[r.type] = r.footprint;
+  return t;
+}
+
+void set_footprint(const db::Store& store, const std::string& type, const Footprint& f) {
+  if (type.empty()) throw Error(Error::Kind::InvalidArgument, "footprint: empty type");
+  const double width = f.shape == Footprint::Shape::Circle ? f.length : f.width;
+  if (!(f.length > 0) || !(width > 0) || !std::isfinite(f.length) || !std::isfinite(width))
+    throw Error(Error::Kind::InvalidArgument,
+                fmt::format("footprint of {}: sizes must be positive metres", type));
+  auto st = store.prepare(
+      "INSERT INTO footprints(type, shape, length, width, builtin) VALUES (?1, ?2, ?3, ?4, 0) "
+      "ON CONFLICT(type) DO UPDATE SET shape = ?2, length = ?3, width = ?4, builtin = 0");
+  st.bind(1, type).bind(2, shape_name(f.shape)).bind(3, f.length).bind(4, width);
+  st.run();
+}
+
+size_t import_footprints(const db::Store& store, const std::string& path) {
+  const FootprintTable rows = read_footprints(path, {});
+  db::Transaction tx(store);
+  for (const auto& [type, f] : rows) set_footprint(store, type, f);
+  tx.commit();
+  return rows.size();
+}
+
 }  // namespace placekb::learner

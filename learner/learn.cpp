@@ -1,5 +1,7 @@
 #include "learner/learn.h"
 
+#include "learner/arrangement.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -343,6 +345,13 @@ LearnReport learn(const db::Store& store, const LearnOptions& o) {
     auto rel = compute_relations(key, destinations[key]);
     report.relations += rel.size();
     replace_relations(store, key, rel);
+  }
+  // The arrangement model (SPEC §8) is refitted with the models it is derived from.
+  if (o.arrangement &&
+      (report.refit > 0 || report.removed > 0 || o.force || arrangement_keys(store).empty())) {
+    ArrangementOptions ao;
+    ao.seed = o.seed;
+    report.arrangements = learn_arrangements(store, ao);
   }
   tx.commit();
   return report;

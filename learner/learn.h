@@ -39,6 +39,7 @@ struct LearnOptions {
   uint64_t seed = 0;
   std::string frame = "map";   // "map" or "surface"
   int storage_components = 1;  // 0: choose by the criterion as for destinations
+  bool arrangement = true;     // also fit the arrangement model (learner/arrangement.h)
   bool force = false;          // refit even when the fingerprint is unchanged
 };
 
@@ -57,6 +58,7 @@ struct LearnReport {
   std::vector<ModelSummary> models;  // by key, type, role
   int refit = 0, reused = 0, removed = 0;
   size_t relations = 0;
+  int arrangements = -1;  // keys whose arrangement was fitted; -1: not refitted
 };
 
 // Learns from the placements rows as they are: a caller whose episodes may lack their

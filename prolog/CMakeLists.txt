@@ -10,7 +10,8 @@ add_library(placekb4pl MODULE
   ingest4pl.cpp
   knowrob4pl.cpp
   learn4pl.cpp
-  costmap4pl.cpp)
+  costmap4pl.cpp
+  arrangement4pl.cpp)
 set_target_properties(placekb4pl PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 target_include_directories(placekb4pl PRIVATE ${SWIPL_INCLUDE_DIR})
 target_link_libraries(placekb4pl PRIVATE placekb_learner placekb_reasoner placekb_ingest placekb_db)

@@ -6,14 +6,19 @@
 // revalidates its cache against the store on every call; see learner/costmap.h).
 //
 // Terms:
-//   Costmap    = costmap(Components, Grid)
+//   Costmap    = costmap(Components, Grid)                       model(thesis), SPEC §5
+//              | costmap(Components, Grid, keepout(Footprint, Placed))   model(arrangement), §8
+//   Placed     = [placed(Type, X, Y, Yaw, Footprint), ...]  (a box placed without a yaw is
+//                its circumscribed circle, yaw 0)
 //   Components = [component(I, W, mean(X,Y), cov(XX,XY,YY), yaw(Mu,Kappa)), ...]
 //   Grid       = grid(OriginX, OriginY, Resolution, Cols, Rows, RowLists), row 0 = lowest y,
 //                or `none` with grid(false) and for an empty costmap.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
 
+#include "learner/arrangement.h"
 #include "learner/costmap.h"
 #include "learner/grid.h"
 #include "learner/sampling.h"
@@ -34,6 +39,22 @@ struct ThreadEngine {
   std::unique_ptr<learner::CostmapEngine> engine;
 };
 thread_local ThreadEngine tl_engine;
+
+struct ThreadArrangement {
+  std::shared_ptr<const db::Store> store;
+  std::unique_ptr<learner::ArrangementEngine> engine;
+};
+thread_local ThreadArrangement tl_arrangement;
+
+learner::ArrangementEngine& arrangement_engine() {
+  auto store = current_store_ptr();
+  if (!tl_arrangement.engine || tl_arrangement.store.get() != store.get()) {
+    tl_arrangement.engine.reset();
+    tl_arrangement.store = std::move(store);
+    tl_arrangement.engine = std::make_unique<learner::ArrangementEngine>(*tl_arrangement.store);
+  }
+  return *tl_arrangement.engine;
+}
 thread_local learner::Sampler tl_sampler(0);
 
 learner::CostmapEngine& engine() {
@@ -48,32 +69,60 @@ learner::CostmapEngine& engine() {
 
 // ---- reading terms ---------------------------------------------------------------
 
+enum class ModelChoice { Default, Thesis, Arrangement };
+
 struct Options {
   learner::KeyFilter key;
   learner::Role role = learner::Role::Destination;
   std::vector<learner::PlacedObject> placed;
+  std::vector<std::optional<double>> placed_yaw;  // per placed object
+  ModelChoice model = ModelChoice::Default;
+  term_t ignored = 0;  // ignored(L), when given
   double resolution = learner::kDefaultResolution;
   learner::Weights weights = learner::Weights::Learned;
   bool grid = true;
 };
 
-// placed(Type, X, Y)
-learner::PlacedObject get_placed(term_t p) {
-  static const functor_t f_placed = functor("placed", 3);
-  if (!PL_is_functor(p, f_placed)) throw_type_error("placed", p);
+// A coordinate: a number that is not NaN or infinite (type_error(number, X) otherwise).
+double get_coordinate(term_t t) {
+  require_bound(t);
+  const double v = get_number(t);
+  if (!std::isfinite(v)) throw_type_error("number", t);
+  return v;
+}
+
+// placed(Type, X, Y) or placed(Type, X, Y, Yaw)
+learner::PlacedObject get_placed(term_t p, std::optional<double>* yaw = nullptr) {
+  static const functor_t f_placed = functor("placed", 3), f_placed4 = functor("placed", 4);
+  const bool four = PL_is_functor(p, f_placed4);
+  if (!PL_is_functor(p, f_placed) && !four) throw_type_error("placed", p);
   term_t t = get_arg(1, p), x = get_arg(2, p), y = get_arg(3, p);
   require_bound(t);
   require_bound(x);
   require_bound(y);
-  const double xv = get_number(x), yv = get_number(y);
+  const double xv = get_coordinate(x), yv = get_coordinate(y);
+  if (yaw) *yaw = four ? std::optional<double>(get_coordinate(get_arg(4, p))) : std::nullopt;
   return {get_type(t), xv, yv};
 }
 
 // The options of placement_costmap/3; symbolic_location/3 reads the first five only.
 Options get_options(term_t list, bool query_options) {
-  enum { kKitchen, kHuman, kContext, kTable, kRole, kPlaced, kResolution, kWeights, kGrid };
-  static const OptionNames costmap_names{"kitchen", "human",      "context", "table", "role",
-                                         "placed",  "resolution", "weights", "grid"};
+  enum {
+    kKitchen,
+    kHuman,
+    kContext,
+    kTable,
+    kRole,
+    kPlaced,
+    kResolution,
+    kWeights,
+    kGrid,
+    kModel,
+    kIgnored
+  };
+  static const OptionNames costmap_names{"kitchen", "human",  "context",    "table",
+                                         "role",    "placed", "resolution", "weights",
+                                         "grid",    "model",  "ignored"};
   static const OptionNames location_names{"kitchen", "human", "context", "table", "role"};
   const OptionValues v = read_options(list, query_options ? costmap_names : location_names);
   Options o;
@@ -88,8 +137,22 @@ Options get_options(term_t list, bool query_options) {
   }
   if (!query_options) return o;
   if (v.has(kPlaced)) {
-    for_each_element(v[kPlaced], [&](term_t p) { o.placed.push_back(get_placed(p)); });
+    for_each_element(v[kPlaced], [&](term_t p) {
+      std::optional<double> yaw;
+      o.placed.push_back(get_placed(p, &yaw));
+      o.placed_yaw.push_back(yaw);
+    });
   }
+  if (v.has(kModel)) {
+    const std::string m = get_text(v[kModel]);
+    if (m == "thesis")
+      o.model = ModelChoice::Thesis;
+    else if (m == "arrangement")
+      o.model = ModelChoice::Arrangement;
+    else
+      throw_domain_error("placekb_model", v[kModel]);
+  }
+  if (v.has(kIgnored)) o.ignored = v[kIgnored];
   if (v.has(kResolution)) {
     const double r = get_number(v[kResolution]);
     if (!(r > 0) || !std::isfinite(r)) throw_domain_error("positive_number", v[kResolution]);
@@ -106,11 +169,12 @@ Options get_options(term_t list, bool query_options) {
 
 // The components of a Costmap term; *grid_out (when given) is its Grid argument.
 std::vector<Component> get_components(term_t costmap, term_t* grid_out = nullptr) {
-  static const functor_t f_costmap = functor("costmap", 2), f_comp = functor("component", 5),
-                         f_mean = functor("mean", 2), f_cov = functor("cov", 3),
-                         f_yaw = functor("yaw", 2);
+  static const functor_t f_costmap = functor("costmap", 2), f_costmap3 = functor("costmap", 3),
+                         f_comp = functor("component", 5), f_mean = functor("mean", 2),
+                         f_cov = functor("cov", 3), f_yaw = functor("yaw", 2);
   require_bound(costmap);
-  if (!PL_is_functor(costmap, f_costmap)) throw_type_error("placekb_costmap", costmap);
+  if (!PL_is_functor(costmap, f_costmap) && !PL_is_functor(costmap, f_costmap3))
+    throw_type_error("placekb_costmap", costmap);
   if (grid_out) *grid_out = get_arg(2, costmap);
   std::vector<Component> out;
   for_each_element(get_arg(1, costmap), [&](term_t c) {
@@ -130,6 +194,44 @@ std::vector<Component> get_components(term_t costmap, term_t* grid_out = nullptr
     out.push_back(k);
   });
   return out;
+}
+
+learner::Footprint get_footprint(term_t t) {
+  static const functor_t f_circle = functor("circle", 1), f_box = functor("box", 2);
+  learner::Footprint f;
+  if (PL_is_functor(t, f_circle)) {
+    f.shape = learner::Footprint::Shape::Circle;
+    f.length = f.width = get_number(get_arg(1, t));
+  } else if (PL_is_functor(t, f_box)) {
+    f.shape = learner::Footprint::Shape::Box;
+    f.length = get_number(get_arg(1, t));
+    f.width = get_number(get_arg(2, t));
+  } else {
+    throw_type_error("placekb_footprint", t);
+  }
+  return f;
+}
+
+// The keep-out of an arrangement costmap term (costmap/3): the queried type's footprint
+// and the placed objects; false for a thesis costmap (costmap/2).
+bool get_keepout(term_t costmap, learner::Footprint& self, std::vector<learner::Keepout>& out) {
+  static const functor_t f_costmap3 = functor("costmap", 3), f_keepout = functor("keepout", 2),
+                         f_placed5 = functor("placed", 5);
+  if (!PL_is_functor(costmap, f_costmap3)) return false;
+  term_t k = get_arg(3, costmap);
+  if (!PL_is_functor(k, f_keepout)) throw_type_error("placekb_keepout", k);
+  self = get_footprint(get_arg(1, k));
+  for_each_element(get_arg(2, k), [&](term_t p) {
+    if (!PL_is_functor(p, f_placed5)) throw_type_error("placed", p);
+    learner::Keepout e;
+    e.type = get_type(get_arg(1, p));
+    e.x = get_number(get_arg(2, p));
+    e.y = get_number(get_arg(3, p));
+    e.yaw = get_number(get_arg(4, p));
+    e.footprint = get_footprint(get_arg(5, p));
+    out.push_back(std::move(e));
+  });
+  return true;
 }
 
 // ---- building terms --------------------------------------------------------------
@@ -171,6 +273,50 @@ bool put_grid(term_t t, const learner::Grid& g) {
                        static_cast<int64_t>(g.rows), PL_TERM, rows);
 }
 
+bool put_footprint(term_t t, const learner::Footprint& f) {
+  static const functor_t f_circle = functor("circle", 1), f_box = functor("box", 2);
+  PL_put_variable(t);
+  if (f.shape == learner::Footprint::Shape::Circle)
+    return PL_unify_term(t, PL_FUNCTOR, f_circle, PL_FLOAT, f.length);
+  return PL_unify_term(t, PL_FUNCTOR, f_box, PL_FLOAT, f.length, PL_FLOAT, f.width);
+}
+
+// keepout(Footprint, [placed(Type, X, Y, Yaw, Footprint), ...])
+bool put_keepout(term_t t, const learner::ArrangementCostmap& cm) {
+  static const functor_t f_keepout = functor("keepout", 2), f_placed5 = functor("placed", 5);
+  term_t self = PL_new_term_ref(), list = PL_new_term_ref(), e = PL_new_term_ref(),
+         fp = PL_new_term_ref();
+  if (!put_footprint(self, cm.footprint)) return false;
+  PL_put_nil(list);
+  for (auto it = cm.keepout.rbegin(); it != cm.keepout.rend(); ++it) {
+    const learner::Footprint f = it->yaw ? it->footprint : learner::without_yaw(it->footprint);
+    if (!put_footprint(fp, f)) return false;
+    PL_put_variable(e);
+    if (!PL_unify_term(e, PL_FUNCTOR, f_placed5, PL_UTF8_CHARS, it->type.c_str(), PL_FLOAT, it->x,
+                       PL_FLOAT, it->y, PL_FLOAT, it->yaw.value_or(0.0), PL_TERM, fp) ||
+        !PL_cons_list(list, e, list))
+      return false;
+  }
+  PL_put_variable(t);
+  return PL_unify_term(t, PL_FUNCTOR, f_keepout, PL_TERM, self, PL_TERM, list);
+}
+
+// [placed(Type, X, Y) | placed(Type, X, Y, Yaw), ...]
+bool put_placed_list(term_t list, const std::vector<learner::PlacedPose>& v) {
+  static const functor_t f3 = functor("placed", 3), f4 = functor("placed", 4);
+  term_t e = PL_new_term_ref();
+  PL_put_nil(list);
+  for (auto it = v.rbegin(); it != v.rend(); ++it) {
+    PL_put_variable(e);
+    const bool ok = it->yaw ? PL_unify_term(e, PL_FUNCTOR, f4, PL_UTF8_CHARS, it->type.c_str(),
+                                            PL_FLOAT, it->x, PL_FLOAT, it->y, PL_FLOAT, *it->yaw)
+                            : PL_unify_term(e, PL_FUNCTOR, f3, PL_UTF8_CHARS, it->type.c_str(),
+                                            PL_FLOAT, it->x, PL_FLOAT, it->y);
+    if (!ok || !PL_cons_list(list, e, list)) return false;
+  }
+  return true;
+}
+
 bool unify_pose(term_t t, const learner::Pose& p) {
   static const functor_t f_pose = functor("pose", 3);
   return check(PL_unify_term(t, PL_FUNCTOR, f_pose, PL_FLOAT, p.x, PL_FLOAT, p.y, PL_FLOAT, p.yaw));
@@ -196,9 +342,55 @@ foreign_t pl_placement_costmap(term_t a0, int, control_t ctx) {
     const std::string type = get_type(a0);
     const Options o = get_options(a0 + 1, true);
     auto& e = engine();
+    const learner::Key key = e.resolve_key(o.key);
+    // model(arrangement) is the default once learned, for destinations (SPEC §8); a type
+    // the arrangement has no model of falls back to the thesis model unless asked for.
+    if (o.model != ModelChoice::Thesis && o.role == learner::Role::Destination) {
+      auto& ae = arrangement_engine();
+      const learner::Arrangement* arr = ae.arrangement(key);
+      const bool usable = arr && !ae.resolve(*arr, type).empty();
+      if (usable || o.model == ModelChoice::Arrangement) {
+        std::vector<learner::PlacedPose> placed;
+        for (size_t i = 0; i < o.placed.size(); ++i)
+          placed.push_back({o.placed[i].type, o.placed[i].x, o.placed[i].y, o.placed_yaw[i]});
+        const learner::ArrangementCostmap am =
+            with_type_errors(a0, [&] { return ae.query(key, type, placed); });
+        term_t comps = PL_new_term_ref(), grid = PL_new_term_ref(), ko = PL_new_term_ref(),
+               out = PL_new_term_ref();
+        if (!check(put_components(comps, am.components))) return false;
+        if (o.grid && !am.components.empty()) {
+          learner::Costmap tmp;
+          tmp.components = am.components;
+          tmp.surface_box = ae.surface_box(key);
+          learner::Grid g = learner::make_grid(tmp, o.resolution);
+          learner::mask_grid(g, am.components, am.footprint, am.keepout);
+          if (!check(put_grid(grid, g))) return false;
+        } else {
+          static const atom_t a_none = atom("none");
+          PL_put_atom(grid, a_none);
+        }
+        if (!check(put_keepout(ko, am))) return false;
+        if (o.ignored) {
+          term_t ig = PL_new_term_ref();
+          if (!check(put_placed_list(ig, am.ignored)) || !check(PL_unify(o.ignored, ig)))
+            return false;
+        }
+        static const functor_t f_costmap3 = functor("costmap", 3);
+        if (!check(PL_cons_functor(out, f_costmap3, comps, grid, ko))) return false;
+        return check(PL_unify(a0 + 2, out));
+      }
+    }
     learner::Costmap cm = with_type_errors(a0, [&] {
-      return e.query({type, e.resolve_key(o.key), o.role, o.placed, o.weights});
+      return e.query({type, key, o.role, o.placed, o.weights});
     });
+    if (o.ignored) {
+      term_t ig = PL_new_term_ref();
+      std::vector<learner::PlacedPose> ign;
+      for (size_t i = 0; i < o.placed.size(); ++i)
+        if (std::binary_search(cm.ignored.begin(), cm.ignored.end(), o.placed[i].type))
+          ign.push_back({o.placed[i].type, o.placed[i].x, o.placed[i].y, o.placed_yaw[i]});
+      if (!check(put_placed_list(ig, ign)) || !check(PL_unify(o.ignored, ig))) return false;
+    }
     term_t comps = PL_new_term_ref(), grid = PL_new_term_ref(), out = PL_new_term_ref();
     if (!check(put_components(comps, cm.components))) return false;
     if (o.grid && !cm.components.empty()) {
@@ -231,6 +423,12 @@ foreign_t pl_costmap_sample(term_t a0, int, control_t ctx) {
   return guarded(ctx, [&]() -> bool {
     const auto cs = get_components(a0);
     if (cs.empty()) return false;
+    learner::Footprint self;
+    std::vector<learner::Keepout> ko;
+    if (get_keepout(a0, self, ko)) {
+      auto p = learner::sample_avoiding(cs, self, ko, tl_sampler);
+      return p && unify_pose(a0 + 1, *p);
+    }
     return unify_pose(a0 + 1, tl_sampler.sample(cs));
   });
 }
@@ -242,7 +440,16 @@ foreign_t pl_costmap_samples(term_t a0, int, control_t ctx) {
     const int64_t n = get_int64(a0 + 1);
     if (n < 0) throw_domain_error("not_less_than_zero", a0 + 1);
     term_t list = PL_copy_term_ref(a0 + 2), head = PL_new_term_ref();
-    if (!cs.empty()) {
+    learner::Footprint self;
+    std::vector<learner::Keepout> ko;
+    if (!cs.empty() && get_keepout(a0, self, ko)) {
+      // Each pose avoids the keep-out; a pose that finds no room ends the list early.
+      for (int64_t i = 0; i < n; ++i) {
+        auto p = learner::sample_avoiding(cs, self, ko, tl_sampler);
+        if (!p) break;
+        if (!check(PL_unify_list(list, head, list)) || !unify_pose(head, *p)) return false;
+      }
+    } else if (!cs.empty()) {
       for (int64_t i = 0; i < n; ++i) {
         if (!check(PL_unify_list(list, head, list)) || !unify_pose(head, tl_sampler.sample(cs)))
           return false;
@@ -297,6 +504,10 @@ foreign_t pl_costmap_value(term_t a0, int, control_t ctx) {
     learner::Costmap cm;
     cm.components = cs;
     double v = 0;
+    learner::Footprint self;
+    std::vector<learner::Keepout> ko;
+    if (get_keepout(a0, self, ko) && learner::in_keepout(cs, self, ko, x, y))
+      return unify_float(a0 + 3, 0.0);
     static const functor_t f_grid = functor("grid", 6);
     if (PL_is_functor(grid, f_grid)) {
       const double peak = grid_peak(cs, grid);
@@ -305,6 +516,16 @@ foreign_t pl_costmap_value(term_t a0, int, control_t ctx) {
       v = learner::costmap_value(cm, x, y);
     }
     return unify_float(a0 + 3, v);
+  });
+}
+
+// costmap_components(+Costmap, -Components): of either term form.
+foreign_t pl_costmap_components(term_t a0, int, control_t ctx) {
+  return guarded(ctx, [&]() -> bool {
+    const auto cs = get_components(a0);
+    term_t list = PL_new_term_ref();
+    if (!check(put_components(list, cs))) return false;
+    return check(PL_unify(a0 + 1, list));
   });
 }
 
@@ -318,6 +539,7 @@ void install_costmap() {
       {"costmap_samples", 3, pl_costmap_samples, kDet},
       {"costmap_value", 4, pl_costmap_value, kDet},
       {"costmap_seed", 1, pl_costmap_seed, kDet},
+      {"costmap_components", 2, pl_costmap_components, kDet},
   });
 }
 

@@ -10,11 +10,12 @@
 
 namespace placekb::pl {
 
-void install_store();    // store4pl.cpp: handles, current store, statistics
-void install_ingest();   // ingest4pl.cpp: placekb_ingest/2
-void install_knowrob();  // knowrob4pl.cpp: the KnowRob / knowrob_robcog queries, placement/6
-void install_learn();    // learn4pl.cpp: placekb_learn/1, learned components and relations
-void install_costmap();  // costmap4pl.cpp: placement queries, costmaps, sampling
+void install_store();        // store4pl.cpp: handles, current store, statistics
+void install_ingest();       // ingest4pl.cpp: placekb_ingest/2
+void install_knowrob();      // knowrob4pl.cpp: the KnowRob / knowrob_robcog queries, placement/6
+void install_learn();        // learn4pl.cpp: placekb_learn/1, learned components and relations
+void install_costmap();      // costmap4pl.cpp: placement queries, costmaps, sampling
+void install_arrangement();  // arrangement4pl.cpp: footprints, seats, placing order
 
 // Flags: every predicate takes its arguments as (term_t a0, int arity, control_t ctx).
 inline constexpr int kDet = PL_FA_VARARGS;

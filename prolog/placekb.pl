@@ -32,7 +32,12 @@
             costmap_sample/2,           % +Costmap, -Pose
             costmap_samples/3,          % +Costmap, +N, -Poses
             costmap_value/4,            % +Costmap, +X, +Y, -Value
-            costmap_seed/1              % +Seed
+            costmap_seed/1,             % +Seed
+            costmap_components/2,       % +Costmap, -Components
+            % the arrangement model (SPEC 8)
+            object_footprint/2,         % ?Type, ?Footprint
+            placement_seat/3,           % ?Key, ?Index, ?Seat
+            placement_order/2           % +Options, -Types
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -107,8 +112,27 @@ Conventions:
 
 %!  placement_costmap(+Type, +Options, -Costmap) is det.
 %
-%   The SPEC §5 placement query for Type (a VR type such as 'SpoonSoup', an alias such
-%   as spoon, or knowrob:'SpoonSoup'). Costmap is costmap(Components, Grid) with
+%   The placement query for Type (a VR type such as 'SpoonSoup', an alias such as
+%   spoon, or knowrob:'SpoonSoup'). Two models answer it (option model/1):
+%
+%     - model(arrangement), the default for destinations once `placekb learn` has fitted
+%       the arrangement model for the key and Type (SPEC §8): the seats still lacking a
+%       Type (seats that hold placed objects first, else every empty seat; none left:
+%       costmap([], none, Keepout)), Type's seat-relative model placed in each seat's
+%       frame and conditioned on what is placed there (the spoon follows the bowl that
+%       is there). Costmap is costmap(Components, Grid, keepout(Footprint, Placed)):
+%       Footprint is Type's own (circle(D) or box(L, W)), Placed =
+%       [placed(PType, X, Y, Yaw, PFootprint), ...] every placed object (a box placed
+%       without a yaw is its circumscribed circle). Grid cells where the new object would
+%       overlap a placed one are 0. A placed object that no seat explains anchors
+%       nothing: option ignored(L) lists it.
+%     - model(thesis): exactly SPEC §5, described below; also what role(storage) and
+%       types the arrangement has no model of get by default.
+%
+%   Placed objects are placed(Type, X, Y) or placed(Type, X, Y, Yaw); a coordinate that
+%   is NaN or infinite raises type_error(number, X).
+%
+%   The thesis model's Costmap is costmap(Components, Grid) with
 %   Components = [component(I, W, mean(X,Y), cov(XX,XY,YY), yaw(Mu,Kappa)), ...] (I is
 %   the model's component index, W renormalised over the list) and
 %   Grid = grid(OriginX, OriginY, Resolution, Cols, Rows, RowLists): RowLists is a list
@@ -121,7 +145,8 @@ Conventions:
 %     - placed([placed(Type, X, Y), ...]): objects already on the table (map frame).
 %       Placed types without a model are ignored.
 %     - resolution(R) (default 0.01 m), grid(Bool) (default true)
-%     - weights(learned|uniform) (default learned)
+%     - weights(learned|uniform) (default learned; thesis model)
+%     - model(thesis|arrangement), ignored(-List) (see above)
 %   Errors: existence_error(placekb_type, Type) for an unknown type or one without a
 %   model; type_error(placed, P) / type_error(number, X) / type_error(list, L) for a
 %   malformed placed list; domain_error(placekb_role, R), domain_error(positive_number,
@@ -136,7 +161,38 @@ Conventions:
 %
 %   Pose = pose(X, Y, Yaw): one draw (component by weight, 2-D normal, von Mises yaw)
 %   from this thread's sampler (seeded 0 at thread start; see costmap_seed/1). Fails for
-%   an empty costmap.
+%   an empty costmap. For an arrangement costmap (costmap/3) the draw comes from the
+%   costmap's density raised to the power 4 (covariances / 4, kappa * 4: where the
+%   demonstrations agree), and a pose whose footprint overlaps a placed object is
+%   redrawn, at most 200 times; then it fails.
+
+%!  costmap_components(+Costmap, -Components) is det.
+%
+%   The Components of either costmap form, costmap(Components, Grid) (model thesis) or
+%   costmap(Components, Grid, Keepout) (model arrangement).
+
+%!  object_footprint(?Type, ?Footprint) is nondet.
+%
+%   Footprint is the outline of Type on the table, circle(Diameter) or box(Length, Width)
+%   (Length along the object's yaw), metres, from the store's `footprints` table
+%   (built-in defaults; `placekb footprint set|import`). A bound Type may be an alias
+%   (one answer per VR type) or a type without a row (the fallback `*`, a 10 cm circle).
+%   Unbound, it enumerates the rows, `'*'` included.
+
+%!  placement_seat(?Key, ?Index, ?Seat) is nondet.
+%
+%   A learned seat of the arrangement model: Key = key(Kitchen, Human, Context, Table),
+%   Index 0.., Seat = seat(X, Y, Facing), Facing the direction from the person into the
+%   table (radians). Seats are learned by `placekb learn` from the dish and cutlery
+%   placements (SPEC §8).
+
+%!  placement_order(+Options, -Types) is det.
+%
+%   Types (VR types) in the order the key's episodes placed them: by the mean rank of
+%   each type's first placement in each episode. Options kitchen(K), human(H),
+%   context(C), table(T) as for placement_costmap/3. Raises
+%   existence_error(placekb_episodes, Key) for a key without episodes (a CSV import has
+%   no placing order).
 
 %!  costmap_samples(+Costmap, +N, -Poses) is det.
 %
@@ -150,7 +206,8 @@ Conventions:
 %
 %   The mixture density at (X, Y) scaled like the costmap's grid (divided by its
 %   maximum cell's density; capped at 1). With Grid = none the scale is the mixture's
-%   highest mode. 0.0 for an empty costmap.
+%   highest mode. 0.0 for an empty costmap, and for an arrangement costmap where the new
+%   object at (X, Y) would overlap a placed one.
 
 
 %!  placekb_open(+File) is det.

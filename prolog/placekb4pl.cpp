@@ -7,6 +7,7 @@
 //                   placement/6
 //   learn4pl.cpp    placekb_learn/1, placement_component/7, placement_relation/5
 //   costmap4pl.cpp  placement_costmap/3, symbolic_location/3, costmap sampling and values
+//   arrangement4pl.cpp  object_footprint/2, placement_seat/3, placement_order/2
 // This file is the entry point that use_foreign_library(foreign(placekb4pl)) calls.
 #include "prolog/pl_install.h"
 
@@ -28,4 +29,5 @@ extern "C" install_t install_placekb4pl() {
   install_knowrob();
   install_learn();
   install_costmap();
+  install_arrangement();
 }

@@ -145,6 +145,11 @@ TEST_CASE("a table with an owner is read and written by its owner only") {
       {"models", {"learner/model.cpp", "db/aliases.cpp"}},
       {"model_components", {"learner/model.cpp"}},
       {"model_relations", {"learner/model.cpp"}},
+      {"footprints", {"learner/footprint.cpp"}},
+      {"placement_classes", {"learner/arrangement_store.cpp"}},
+      {"seats", {"learner/arrangement_store.cpp"}},
+      {"arrangement_models", {"learner/arrangement_store.cpp"}},
+      {"arrangement_components", {"learner/arrangement_store.cpp"}},
   };
   const std::regex sql(R"re(\b(FROM|JOIN|INTO|UPDATE)\s+([a-z_]+)\b)re");
   for (const auto& file :

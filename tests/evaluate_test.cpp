@@ -292,15 +292,19 @@ TEST_CASE("held-out fit on the thesis CSV uses K folds by rows") {
   CHECK(r.fit->overall.silhouette_median > r.fit->overall.uniform + 1.0);
 }
 
-// evaluate's planner (learner::plan_table) and examples/set_table.pl are two definitions of
+// evaluate's planner (learner::plan_table_default: the default model, the arrangement
+// where learned, with keep-out sampling) and examples/set_table.pl are two definitions of
 // one loop; they must propose the same table. Both sample from the same seeded generator
 // (costmap_seed/1 reseeds the thread's learner::Sampler), so pose for pose, to the bit.
-TEST_CASE("plan_table and examples/set_table.pl set the same table for a seed") {
+TEST_CASE("plan_table_default and examples/set_table.pl set the same table for a seed") {
   auto& g = structured();
   const std::vector<std::string> objects = {"bowl", "spoon", "cup"};
   placekb::learner::CostmapEngine engine(g.store);
+  placekb::learner::ArrangementEngine arr(g.store);
+  REQUIRE(arr.arrangement(generator_key()) != nullptr);
   lr::Sampler sampler(7);
-  const auto cpp = lr::plan_table(engine, generator_key(), 4, objects, sampler);
+  const auto cpp = lr::plan_table_default(engine, arr, generator_key(), 4, objects, sampler);
+  for (const auto& p : cpp) CHECK(p.arrangement);
 
   placekb::test::TempDir dir("planner_agree");
   const std::string out = dir.file("plan.txt");

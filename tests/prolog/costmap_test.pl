@@ -1,6 +1,7 @@
 % placement_costmap/3 and friends on the real thesis CSV: the store is built with the
 % placekb CLI (import-csv, learn, surface set); every expectation is recomputed here in
 % Prolog from the component terms (2-D normal densities, covers, nearest means).
+% These are thesis answers (SPEC §5): every query pins model(thesis).
 :- use_module(library(plunit)).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -58,7 +59,7 @@ nearest_mean(Comps, X, Y, I) :-
     min_member(_-I, Ds).
 
 model(Type, Comps) :-
-    placement_costmap(Type, [grid(false)], costmap(Comps, none)).
+    placement_costmap(Type, [model(thesis), grid(false)], costmap(Comps, none)).
 
 indices(costmap(Comps, _), Is) :-
     findall(I, member(component(I, _, _, _, _), Comps), Is).
@@ -69,7 +70,7 @@ mean_of(Comps, I, X, Y) :-
 :- begin_tests(costmap, [setup(setup), cleanup(cleanup)]).
 
 test(term_shape) :-
-    placement_costmap('SpoonSoup', [], costmap(Comps, grid(OX, OY, R, Cols, Rows, RowLists))),
+    placement_costmap('SpoonSoup', [model(thesis)], costmap(Comps, grid(OX, OY, R, Cols, Rows, RowLists))),
     Comps = [component(0, W, mean(X, Y), cov(XX, XY, YY), yaw(Mu, Kappa))|_],
     maplist(float, [W, X, Y, XX, XY, YY, Mu, Kappa, OX, OY]),
     assertion(R =:= 0.01),
@@ -86,12 +87,12 @@ test(alias_bowl_spoon) :-
     cover(Bowls, -0.75, 1.06, B),
     mean_of(Bowls, B, BX, BY),
     nearest_mean(Spoons, BX, BY, Want),
-    placement_costmap(spoon, [placed([placed(bowl, -0.75, 1.06)])], M),
+    placement_costmap(spoon, [model(thesis), placed([placed(bowl, -0.75, 1.06)])], M),
     indices(M, Is),
     assertion(Is == [Want]),
     M = costmap([component(_, W, _, _, _)], grid(_, _, _, _, _, _)),
     assertion(W =:= 1.0),
-    placement_costmap(spoon, [placed([placed(knowrob:'BowlLarge', -0.75, 1.06)])], M2),
+    placement_costmap(spoon, [model(thesis), placed([placed(knowrob:'BowlLarge', -0.75, 1.06)])], M2),
     indices(M2, Is2),
     assertion(Is2 == [Want]).
 
@@ -102,7 +103,7 @@ test(one_bowl_each, [forall(member(B, [0, 1, 2, 3, 4, 5, 6, 7, 8]))]) :-
         cover(Bowls, BX, BY, Bc),
         mean_of(Bowls, Bc, CX, CY),
         nearest_mean(Spoons, CX, CY, Want),
-        placement_costmap('SpoonSoup', [placed([placed('BowlLarge', BX, BY)]), grid(false)], M),
+        placement_costmap('SpoonSoup', [model(thesis), placed([placed('BowlLarge', BX, BY)]), grid(false)], M),
         indices(M, Is),
         assertion(Is == [Want])
     ;   true
@@ -111,11 +112,11 @@ test(one_bowl_each, [forall(member(B, [0, 1, 2, 3, 4, 5, 6, 7, 8]))]) :-
 test(cut_and_empty) :-
     model('SpoonSoup', Spoons),
     findall(placed('SpoonSoup', X, Y), member(component(_, _, mean(X, Y), _, _), Spoons), All),
-    placement_costmap(spoon, [placed(All)], Empty),
+    placement_costmap(spoon, [model(thesis), placed(All)], Empty),
     assertion(Empty == costmap([], none)),
     All = [P0|_], P0 = placed(_, X0, Y0),
     cover(Spoons, X0, Y0, C0),
-    placement_costmap(spoon, [placed([P0]), grid(false)], Cut),
+    placement_costmap(spoon, [model(thesis), placed([P0]), grid(false)], Cut),
     indices(Cut, Is),
     findall(I, ( member(component(I, _, _, _, _), Spoons), I =\= C0 ), Want),
     assertion(Is == Want).
@@ -124,18 +125,18 @@ test(permutations) :-
     model('BowlLarge', [component(_, _, mean(AX, AY), _, _), component(_, _, mean(BX, BY), _, _)|_]),
     Placed = [placed('BowlLarge', AX, AY), placed('BowlLarge', BX, BY),
               placed('Cup', -0.75, 1.5), placed('SpoonSoup', -0.68, 1.2)],
-    placement_costmap(spoon, [placed(Placed)], First),
+    placement_costmap(spoon, [model(thesis), placed(Placed)], First),
     forall(permutation(Placed, P),
-           ( placement_costmap(spoon, [placed(P)], M), assertion(M == First) )).
+           ( placement_costmap(spoon, [model(thesis), placed(P)], M), assertion(M == First) )).
 
 test(weights_uniform) :-
-    placement_costmap(spoon, [weights(uniform), grid(false)], costmap(Comps, none)),
+    placement_costmap(spoon, [model(thesis), weights(uniform), grid(false)], costmap(Comps, none)),
     length(Comps, N),
     forall(member(component(_, W, _, _, _), Comps), assertion(abs(W - 1/N) < 1e-12)).
 
 % Row 0 is the lowest y, the maximum is 1, every cell is the density ratio at its centre.
 test(grid_cells) :-
-    placement_costmap(spoon, [resolution(0.02)],
+    placement_costmap(spoon, [model(thesis), resolution(0.02)],
                       costmap(Comps, grid(OX, OY, R, Cols, Rows, RowLists))),
     assertion(R =:= 0.02),
     findall(D-(I-J),
@@ -153,7 +154,7 @@ test(grid_cells) :-
     assertion(OX + Cols*R =< -0.515 + R + 1e-9), assertion(OY + Rows*R =< 3.02 + R + 1e-9).
 
 test(costmap_value) :-
-    placement_costmap(spoon, [resolution(0.02)], M),
+    placement_costmap(spoon, [model(thesis), resolution(0.02)], M),
     M = costmap(Comps, grid(OX, OY, R, _, _, [Row0|_])),
     % At the centre of cell (0, 3) the value is that cell's.
     X is OX + 3.5*R, Y is OY + 0.5*R,
@@ -169,7 +170,7 @@ test(costmap_value) :-
     assertion(V0 =:= 0.0).
 
 test(sampling) :-
-    placement_costmap(spoon, [placed([placed(bowl, -0.75, 1.06)]), grid(false)], M),
+    placement_costmap(spoon, [model(thesis), placed([placed(bowl, -0.75, 1.06)]), grid(false)], M),
     costmap_seed(7), costmap_samples(M, 5, A),
     costmap_seed(7), costmap_samples(M, 5, B),
     assertion(A == B),
@@ -186,44 +187,44 @@ test(symbolic_location) :-
     assertion(L == 'IslandArea'),
     symbolic_location('SpoonSoup', [role(storage)], S),
     atom(S),
-    placement_costmap(spoon, [role(storage), grid(false)], costmap(SC, none)),
+    placement_costmap(spoon, [model(thesis), role(storage), grid(false)], costmap(SC, none)),
     assertion(length(SC, 1)).
 
 test(unknown_type, [error(existence_error(placekb_type, teapot), _)]) :-
-    placement_costmap(teapot, [], _).
+    placement_costmap(teapot, [model(thesis)], _).
 
 test(unknown_type_location, [error(existence_error(placekb_type, teapot), _)]) :-
     symbolic_location(teapot, [], _).
 
 test(malformed_placed, [error(type_error(placed, foo), _)]) :-
-    placement_costmap(spoon, [placed([foo])], _).
+    placement_costmap(spoon, [model(thesis), placed([foo])], _).
 
 test(malformed_placed_number, [error(type_error(number, a), _)]) :-
-    placement_costmap(spoon, [placed([placed(bowl, a, 1.0)])], _).
+    placement_costmap(spoon, [model(thesis), placed([placed(bowl, a, 1.0)])], _).
 
 test(placed_not_a_list, [error(type_error(list, nope), _)]) :-
-    placement_costmap(spoon, [placed(nope)], _).
+    placement_costmap(spoon, [model(thesis), placed(nope)], _).
 
 test(bad_role, [error(domain_error(placekb_role, foo), _)]) :-
-    placement_costmap(spoon, [role(foo)], _).
+    placement_costmap(spoon, [model(thesis), role(foo)], _).
 
 test(bad_resolution, [error(domain_error(positive_number, 0), _)]) :-
-    placement_costmap(spoon, [resolution(0)], _).
+    placement_costmap(spoon, [model(thesis), resolution(0)], _).
 
 test(bad_weights, [error(domain_error(placekb_weights, heavy), _)]) :-
-    placement_costmap(spoon, [weights(heavy)], _).
+    placement_costmap(spoon, [model(thesis), weights(heavy)], _).
 
 % Booleans are true or false, as must_be(boolean, B) has them (on/off were accepted).
 test(grid_on_is_no_boolean, [error(type_error(boolean, on), _)]) :-
-    placement_costmap(spoon, [grid(on)], _).
+    placement_costmap(spoon, [model(thesis), grid(on)], _).
 
 % The first occurrence of an option wins, as in library(option), and later ones are not
 % read (the last one won, and every one was checked).
 test(first_option_wins) :-
-    placement_costmap(spoon, [role(storage), grid(false)], Storage),
-    placement_costmap(spoon, [role(storage), role(destination), grid(false)], M),
+    placement_costmap(spoon, [model(thesis), role(storage), grid(false)], Storage),
+    placement_costmap(spoon, [model(thesis), role(storage), role(destination), grid(false)], M),
     assertion(M == Storage),
-    placement_costmap(spoon, [grid(false), resolution(0.5), resolution(0)], _).
+    placement_costmap(spoon, [model(thesis), grid(false), resolution(0.5), resolution(0)], _).
 
 % A component index is an integer (a float such as 0.0 was accepted).
 test(component_index_float, [error(type_error(integer, 0.0), _)]) :-
@@ -254,14 +255,14 @@ test(ambiguous_key) :-
     delete_file(Csv),
     setup_call_cleanup(
         placekb_open(Db, [read_only(true)]),
-        ( catch(placement_costmap(spoon, [], _), error(E, _), true),
+        ( catch(placement_costmap(spoon, [model(thesis)], _), error(E, _), true),
           assertion(nonvar(E)),
           E = placekb_error(Msg),
           assertion(sub_string(Msg, _, _, _, "ALICE")),
           assertion(sub_string(Msg, _, _, _, "THOMAS")),
-          placement_costmap(spoon, [human('ALICE'), grid(false)], costmap(AC, none)),
+          placement_costmap(spoon, [model(thesis), human('ALICE'), grid(false)], costmap(AC, none)),
           assertion(AC \== []),
-          placement_costmap(spoon, [human('THOMAS'), grid(false)], costmap(TC, none)),
+          placement_costmap(spoon, [model(thesis), human('THOMAS'), grid(false)], costmap(TC, none)),
           assertion(AC \== TC) ),
         ( placekb_close, remove_db(Db) )).
 
