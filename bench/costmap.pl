@@ -1,4 +1,5 @@
-% Latency of placement_costmap/3 from swipl (SPEC §6, issue 5 targets: components only
+% Latency of placement_costmap/3 from swipl, model(thesis) and model(arrangement) side by
+% side (SPEC §6, issue 5 targets: components only
 % <= 20 us, with a 1 cm grid over the thesis table <= 2 ms). Run by bench/costmap.sh:
 %   swipl -p library=prolog -p foreign=BUILD/lib bench/costmap.pl STORE
 % STORE holds the learned thesis models and the IslandArea surface.
@@ -11,21 +12,29 @@
 main :-
     current_prolog_flag(argv, [Db|_]),
     placekb_open(Db, [read_only(true)]),
-    Bowl = [placed([placed(bowl, -0.75, 1.06)])],
+    % Both models in one run, side by side (issue 12: arrangement within 3x of thesis).
+    forall(member(Model, [thesis, arrangement]), bench_model(Model)),
+    placekb_close.
+
+bench_model(Model) :-
+    format("model(~w):~n", [Model]),
+    Bowl = [placed([placed(bowl, -0.75, 1.06)]), model(Model)],
     latency('components only, spoon given a bowl', 20000,
             placement_costmap(spoon, [grid(false)|Bowl], _)),
     latency('components only, nothing placed', 20000,
-            placement_costmap(spoon, [grid(false)], _)),
+            placement_costmap(spoon, [grid(false), model(Model)], _)),
     latency('1 cm grid, spoon given a bowl', 2000,
             placement_costmap(spoon, Bowl, _)),
     latency('1 cm grid, every spoon component (table-clipped)', 500,
-            placement_costmap(spoon, [], _)),
-    placement_costmap(spoon, [], M),
-    M = costmap(_, grid(_, _, _, Cols, Rows, _)),
+            placement_costmap(spoon, [model(Model)], _)),
+    placement_costmap(spoon, [model(Model)], M),
+    arg(2, M, grid(_, _, _, Cols, Rows, _)),
     format("  (that grid: ~w x ~w cells)~n", [Cols, Rows]),
     latency('costmap_value/4 on that costmap', 20000, costmap_value(M, -0.7, 1.2, _)),
     latency('costmap_sample/2', 20000, costmap_sample(M, _)),
-    placekb_close.
+    placement_costmap(spoon, [grid(false)|Bowl], MB),
+    latency('costmap_sample/2 given a bowl (keep-out)', 20000,
+            costmap_sample(MB, _)).
 
 %   latency(+Label, +N, :Goal): N timed calls of Goal after N/10 warm-up calls; prints
 %   p50, p99 and the mean in microseconds of wall time (get_time/1) and, because a
