@@ -1,0 +1,121 @@
+% The arrangement model's predicates (SPEC §8) on the real thesis CSV: object_footprint/2,
+% placement_seat/3, placement_costmap/3 with model(arrangement) (keep-out term, ignored/1,
+% placed/4, NaN), costmap_sample/2 avoiding the keep-out, costmap_value/4 inside it,
+% costmap_components/2 on both forms, placement_order/2 without episodes. Expectations are
+% geometry computed here (seat frames, footprint distances), not the library's numbers.
+:- use_module(library(plunit)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(placekb)).
+:- use_module(placekb_test_util).
+
+:- shared_file_or_skip('thesis_placements.csv', _).
+
+setup :-
+    shared_file_or_skip('thesis_placements.csv', Csv),
+    temp_store(Db),
+    placekb_cli(['--db', Db, 'import-csv', Csv]),
+    placekb_cli(['--db', Db, surface, set, 'KITCHEN', 'IslandArea', '--x', '-0.9175',
+                 '--y', '1.7925', '--sx', '0.805', '--sy', '2.455']),
+    placekb_cli(['--db', Db, learn]),
+    nb_setval(arrangement_test_db, Db),
+    placekb_open(Db, [read_only(true)]).
+
+cleanup :-
+    placekb_close,
+    nb_getval(arrangement_test_db, Db),
+    forall(member(Suffix, ['', '-wal', '-shm']),
+           ( atom_concat(Db, Suffix, F), ( exists_file(F) -> delete_file(F) ; true ) )).
+
+seats(Seats) :-
+    findall(I-seat(X, Y, F), placement_seat(key(_, _, _, _), I, seat(X, Y, F)), Seats).
+
+nearest_seat(X, Y, seat(SX, SY, F)) :-
+    seats(Seats),
+    findall(D-seat(SX0, SY0, F0),
+            ( member(_-seat(SX0, SY0, F0), Seats), D is (SX0-X)**2 + (SY0-Y)**2 ), Ds),
+    min_member(_-seat(SX, SY, F), Ds).
+
+weighted_mean(Cs, MX, MY) :-
+    foldl([component(_, W, mean(X, Y), _, _), X0-Y0, X1-Y1]>>(X1 is X0 + W*X, Y1 is Y0 + W*Y),
+          Cs, 0.0-0.0, MX-MY).
+
+:- begin_tests(arrangement, [setup(setup), cleanup(cleanup)]).
+
+test(footprints) :-
+    object_footprint('BowlLarge', circle(D)), D =:= 0.16,
+    object_footprint('SpoonSoup', box(L, W)), L =:= 0.18, W =:= 0.04,
+    object_footprint('NoSuchThing', circle(F)), F =:= 0.10,
+    aggregate_all(count, object_footprint(_, _), N), assertion(N >= 15).
+
+test(seats_face_into_the_table) :-
+    seats(Seats),
+    length(Seats, N), assertion(N >= 4),
+    forall(member(_-seat(X, Y, F), Seats),
+           ( assertion(between_(X, -1.32, -0.515)), assertion(between_(Y, 0.565, 3.02)),
+             assertion(( member(G, [0.0, 1.5707963, -1.5707963, 3.1415926]),
+                         abs(F - G) < 1.0e-6 )) )).
+
+between_(V, Lo, Hi) :- V >= Lo, V =< Hi.
+
+test(spoon_right_of_the_bowl_that_is_there) :-
+    forall(member(BX-BY, [-0.75-1.06, -0.71-1.10]),
+           ( placement_costmap(spoon, [model(arrangement), grid(false),
+                                       placed([placed(bowl, BX, BY)])], M),
+             M = costmap(Cs, none, keepout(box(_, _), [placed('BowlLarge', BX1, BY1, _, circle(_))])),
+             assertion(BX1 =:= BX), assertion(BY1 =:= BY),
+             weighted_mean(Cs, MX, MY),
+             nearest_seat(BX, BY, seat(_, _, F)),
+             Right is (MX-BX)*sin(F) - (MY-BY)*cos(F),
+             assertion(Right > 0.05), assertion(Right < 0.25) )).
+
+test(samples_avoid_the_bowl) :-
+    placement_costmap(spoon, [grid(false), placed([placed(bowl, -0.75, 1.06)])], M),
+    costmap_seed(3),
+    forall(between(1, 50, _),
+           ( costmap_sample(M, pose(X, Y, _)),
+             assertion(sqrt((X+0.75)**2 + (Y-1.06)**2) >= 0.08) )),
+    costmap_value(M, -0.75, 1.06, V), assertion(V =:= 0.0).
+
+test(ignored_far_object) :-
+    placement_costmap(spoon, [grid(false), placed([placed(bowl, 100, 100)]), ignored(L)], M),
+    assertion(L = [placed(_, 100.0, 100.0)]),
+    placement_costmap(spoon, [grid(false)], M0),
+    costmap_components(M, C), costmap_components(M0, C0),
+    assertion(C == C0).
+
+test(placed_with_yaw) :-
+    placement_costmap(cup, [grid(false), placed([placed(bowl, -0.75, 1.06),
+                                                   placed(spoon, -0.76, 1.21, 0.0)])], M),
+    M = costmap([_|_], none, keepout(_, [_, placed('SpoonSoup', _, _, Yaw, box(_, _))])),
+    assertion(Yaw =:= 0.0).
+
+test(nan_is_a_type_error, [error(type_error(_, _))]) :-
+    X is nan,
+    placement_costmap(spoon, [placed([placed(bowl, X, 1.0)])], _).
+
+test(no_seat_left) :-
+    seats(Seats),
+    findall(placed(bowl, X, Y), member(_-seat(X, Y, _), Seats), Bowls),
+    placement_costmap(bowl, [grid(false), placed(Bowls)], M),
+    assertion(M = costmap([], none, _)).
+
+test(thesis_pinned_keeps_its_form) :-
+    placement_costmap(spoon, [model(thesis), grid(false)], M),
+    assertion(M = costmap([_|_], none)),
+    costmap_components(M, [_|_]).
+
+test(grid_masked) :-
+    placement_costmap(spoon, [placed([placed(bowl, -0.75, 1.06)])],
+                      costmap(_, grid(OX, OY, R, Cols, _, Rows), _)),
+    % the cell holding the bowl's centre, if the grid covers it, is 0
+    C is floor((-0.75 - OX) / R), Rw is floor((1.06 - OY) / R),
+    (   C >= 0, C < Cols, nth0(Rw, Rows, Row)
+    ->  nth0(C, Row, V), assertion(V =:= 0.0)
+    ;   true
+    ).
+
+test(order_needs_episodes, [error(existence_error(placekb_episodes, _))]) :-
+    placement_order([], _).
+
+:- end_tests(arrangement).
