@@ -1,9 +1,12 @@
-// `placekb sample TYPE [--placed TYPE:X,Y]... [-n N] [--seed S] [--storage]
-//  [--kitchen..--table..] [--weights learned|uniform] [--json]`: N seeded poses from the
-// costmap of TYPE: a comment line "# type: cup -> GlassRound ..." naming the VR type used,
-// then one "x y yaw" line each. An empty costmap prints no poses and says so on stderr
-// (exit 0: the query succeeded, nothing is left). --json: {"type", "requested",
-// "candidates", "key", "role", "poses": [{"x","y","yaw"}...]}.
+// `placekb sample TYPE [--placed TYPE:X,Y[,YAW]]... [-n N] [--seed S] [--storage]
+//  [--model thesis|arrangement] [--kitchen..--table..] [--weights learned|uniform] [--json]`:
+// N seeded poses from the costmap of TYPE: a comment line "# type: cup -> GlassRound ..."
+// naming the VR type used, then one "x y yaw" line each. With the arrangement model (the
+// default once learned) every pose avoids the placed objects' footprints
+// (learner::sample_avoiding; a pose that finds no room after its tries ends the list). An
+// empty costmap prints no poses and says so on stderr (exit 0: the query succeeded,
+// nothing is left). --json: {"type", "requested", "candidates", "key", "role", "model",
+// "poses": [{"x","y","yaw"}...]}.
 #include <fmt/format.h>
 
 #include <memory>
@@ -12,6 +15,7 @@
 #include "cli/costmap_options.h"
 #include "cli/validators.h"
 #include "db/store.h"
+#include "learner/arrangement.h"
 #include "learner/costmap.h"
 #include "learner/sampling.h"
 
@@ -27,6 +31,7 @@ struct Options {
   uint64_t seed = 0;
   std::string weights = "learned";
   bool json = false;
+  cli::ModelOption model;
 };
 
 const cli::Registrar reg{
@@ -42,29 +47,58 @@ const cli::Registrar reg{
           ->check(CLI::IsMember({"learned", "uniform"}));
       sub.add_flag("--json", o->json, "JSON output");
       o->key.add(sub);
+      o->model.add(sub);
       return [o](const cli::Context& ctx) {
         auto placed = cli::parse_placed(o->placed);
         auto store = cli::open_store(ctx.db_path, cli::Access::Read);
         learner::CostmapEngine engine(store);
-        auto cm = engine.query({o->type, engine.resolve_key(o->key.filter()), o->key.role(),
-                                std::move(placed), learner::parse_weights(o->weights)});
+        const learner::Key key = engine.resolve_key(o->key.filter());
         std::vector<learner::Pose> poses;
-        if (cm.components.empty())
-          fmt::print(stderr, "empty costmap for {}: no component is left\n", cm.type);
-        else
-          poses = learner::sample_poses(cm.components, static_cast<size_t>(o->n), o->seed);
+        learner::TypeResolution resolution;
+        learner::Role role = o->key.role();
+        std::string model = "thesis";
+        learner::ArrangementEngine ae(store);
+        const learner::Arrangement* arr =
+            o->model.model == "thesis" || o->key.storage ? nullptr : ae.arrangement(key);
+        if (o->model.model == "arrangement" ||
+            (o->model.model == "auto" && arr && !ae.resolve(*arr, o->type).empty())) {
+          auto am = ae.query(key, o->type, cli::parse_placed_poses(o->placed));
+          model = "arrangement";
+          resolution = {o->type, am.type, {am.type}};
+          learner::Sampler smp(o->seed);
+          for (int64_t i = 0; i < o->n && !am.components.empty(); ++i) {
+            auto p = learner::sample_avoiding(am.components, am.footprint, am.keepout, smp);
+            if (!p) {
+              fmt::print(stderr, "no pose for {} avoids the placed objects after {} tries\n",
+                         am.type, learner::kMaxTries);
+              break;
+            }
+            poses.push_back(*p);
+          }
+          if (am.components.empty())
+            fmt::print(stderr, "empty costmap for {}: no seat is left\n", am.type);
+        } else {
+          auto cm = engine.query(
+              {o->type, key, o->key.role(), std::move(placed), learner::parse_weights(o->weights)});
+          resolution = cm.resolution;
+          role = cm.role;
+          if (cm.components.empty())
+            fmt::print(stderr, "empty costmap for {}: no component is left\n", cm.type);
+          else
+            poses = learner::sample_poses(cm.components, static_cast<size_t>(o->n), o->seed);
+        }
         if (o->json) {
-          std::string out =
-              fmt::format(R"({{"type":{},{},"key":{},"role":"{}","poses":[)",
-                          cli::json_string(cm.type), cli::json_resolution(cm.resolution),
-                          cli::json_key(cm.key), learner::role_name(cm.role));
+          std::string out = fmt::format(
+              R"({{"type":{},{},"key":{},"role":"{}","model":"{}","poses":[)",
+              cli::json_string(resolution.type), cli::json_resolution(resolution),
+              cli::json_key(key), learner::role_name(role), model);
           for (size_t i = 0; i < poses.size(); ++i)
             out += fmt::format(R"({}{{"x":{},"y":{},"yaw":{}}})", i ? "," : "", poses[i].x,
                                poses[i].y, poses[i].yaw);
           fmt::print("{}]}}\n", out);
         } else {
-          fmt::print("# type: {} ({})\n", cli::resolution_text(cm.resolution),
-                     learner::role_name(cm.role));
+          fmt::print("# type: {} ({}, model {})\n", cli::resolution_text(resolution),
+                     learner::role_name(role), model);
           for (const auto& p : poses) fmt::print("{:.5f} {:.5f} {:.5f}\n", p.x, p.y, p.yaw);
         }
         return 0;

@@ -46,6 +46,7 @@ struct LearnOptions {
   uint64_t seed = 0;
   std::string frame = "map";   // "map" or "surface"
   int storage_components = 1;  // 0: choose by the criterion as for destinations
+  bool arrangement = true;     // also fit the arrangement model (learner/arrangement.h)
   bool force = false;          // refit even when the fingerprint is unchanged
   bool replace = false;        // remove the models that no longer qualify (else refuse)
 };
@@ -83,6 +84,7 @@ struct LearnReport {
     int rows = 0;
   };
   std::vector<UnknownSurface> unknown_surfaces;
+  int arrangements = -1;  // keys whose arrangement was fitted; -1: not refitted
 };
 
 // Learns from the placements rows as they are: a caller whose episodes may lack their
