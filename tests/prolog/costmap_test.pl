@@ -226,12 +226,16 @@ test(first_option_wins) :-
     assertion(M == Storage),
     placement_costmap(spoon, [model(thesis), grid(false), resolution(0.5), resolution(0)], _).
 
-% resolved(T) names the VR type an alias resolved to (issue 15 item 13); the costmap term
-% keeps its shape. On the thesis data spoon is SpoonSoup (53 placements against 18).
+% resolved(T) names the VR type an alias resolved to (issue 15 item 13), under both
+% models; the costmap terms keep their shapes. On the thesis data spoon is SpoonSoup (53
+% placements against 18).
 test(resolved_type) :-
-    placement_costmap(spoon, [resolved(T), grid(false)], C),
+    placement_costmap(spoon, [model(thesis), resolved(T), grid(false)], C),
     assertion(T == 'SpoonSoup'),
     assertion(C = costmap(_, none)),
+    placement_costmap(spoon, [model(arrangement), resolved(TA), grid(false)], CA),
+    assertion(TA == 'SpoonSoup'),
+    assertion(CA = costmap(_, none, keepout(_, _))),
     placement_costmap('BowlLarge', [grid(false), resolved(B)], _),
     assertion(B == 'BowlLarge'),
     symbolic_location(cup, [resolved(U)], L),
