@@ -533,6 +533,37 @@ std::vector<Target> offset_modes(const std::vector<Eigen::Vector2d>& d,
   return out;
 }
 
+// The position nearest to goal at which footprint f (at yaw) overlaps no keep-out object:
+// goal itself when it is clear, else the smallest clearing distance over 72 directions
+// (5 mm steps, then bisected to 0.1 mm). A radial push away from the bowl's centre is not
+// the nearest clear pose for an elongated footprint beside a round one: a spoon target
+// 4 cm right of a bowl would be pushed diagonally far behind it.
+Eigen::Vector2d nearest_clear(const Footprint& f, const Eigen::Vector2d& goal, double yaw,
+                              const std::vector<Keepout>& ko) {
+  auto clear = [&](const Eigen::Vector2d& p) {
+    return !overlaps_keepout(f, {p.x(), p.y(), yaw}, ko);
+  };
+  if (clear(goal)) return goal;
+  constexpr int kDirs = 72;
+  constexpr double kStep = 0.005, kMax = 0.5;
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d out = goal;
+  for (int k = 0; k < kDirs; ++k) {
+    const double th = 2 * kPi * k / kDirs;
+    const Eigen::Vector2d dir(std::cos(th), std::sin(th));
+    double hi = kStep;
+    while (hi <= kMax && hi < best && !clear(goal + hi * dir)) hi += kStep;
+    if (hi > kMax || hi >= best) continue;
+    double lo = hi - kStep;
+    while (hi - lo > 1e-4) {
+      const double mid = (lo + hi) / 2;
+      (clear(goal + mid * dir) ? hi : lo) = mid;
+    }
+    if (hi < best) best = hi, out = goal + hi * dir;
+  }
+  return out;
+}
+
 ArrangementReport simulate_arrangement(const db::Store& store, CostmapEngine& engine,
                                        const Key& key, const EvalOptions& o, const Box& table) {
   ArrangementReport rep;
@@ -638,7 +669,11 @@ ArrangementReport simulate_arrangement(const db::Store& store, CostmapEngine& en
                 for (const auto& bc : bowl_model->components)
                   for (const auto& sc : spoon_model->components)
                     if (bc.index == cover && sc.index == rel.comp_b)
-                      ts.push_back({to_seat_frame(s, bp + (sc.mean - bc.mean)), std::nullopt});
+                      // the spoon component's own yaw where it has one (kappa > 0)
+                      ts.push_back({to_seat_frame(s, bp + (sc.mean - bc.mean)),
+                                    sc.yaw_kappa > 0
+                                        ? std::optional<double>(wrap_angle(sc.yaw_mu - s.facing))
+                                        : std::nullopt});
           }
           if (ts.empty()) continue;
           ++sim.judged;
@@ -653,13 +688,7 @@ ArrangementReport simulate_arrangement(const db::Store& store, CostmapEngine& en
             const Footprint gf =
                 t.yaw || xf.shape == Footprint::Shape::Circle ? xf : without_yaw(xf);
             // the nearest pose to the target that clears the bowl
-            for (int rr = 0; rr < 200 && overlaps_keepout(gf, {goal.x(), goal.y(), gyaw}, ko);
-                 ++rr) {
-              const Eigen::Vector2d dir = (goal - bp).norm() > 1e-9
-                                              ? Eigen::Vector2d((goal - bp).normalized())
-                                              : Eigen::Vector2d(1, 0);
-              goal += 0.002 * dir;
-            }
+            goal = nearest_clear(gf, goal, gyaw, ko);
             const bool near = std::hypot(x.pose.x - goal.x(), x.pose.y - goal.y()) <= 0.05;
             const bool turned = !t.yaw || xf.shape != Footprint::Shape::Box ||
                                 std::abs(wrap_angle(x.pose.yaw - gyaw)) <= 20 * kPi / 180;
