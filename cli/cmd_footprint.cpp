@@ -42,7 +42,9 @@ const cli::Registrar reg{
       imp->add_option("FILE", o->file)->required()->check(CLI::ExistingFile);
       for (auto* c : {set, list, imp}) c->fallthrough();
       return [o, set, list, imp](const cli::Context& ctx) {
-        auto store = db::Store::open(ctx.db_path);
+        // set and import create a store (SPEC §11); list only reads.
+        auto store = cli::open_store(
+            ctx.db_path, set->parsed() || imp->parsed() ? cli::Access::Create : cli::Access::Read);
         if (set->parsed()) {
           learner::Footprint f;
           if (o->shape == "box") {

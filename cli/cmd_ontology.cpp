@@ -18,7 +18,8 @@ const placekb::cli::Registrar reg{
       rm->add_option("NAME", *name, "The file name it was ingested from (knowrob.owl)")->required();
       for (auto* c : {ls, rm}) c->fallthrough();
       return [name, ls, rm](const placekb::cli::Context& ctx) {
-        auto store = placekb::db::Store::open(ctx.db_path);
+        auto store = placekb::cli::open_store(
+            ctx.db_path, rm->parsed() ? placekb::cli::Access::Write : placekb::cli::Access::Read);
         if (rm->parsed()) {
           placekb::db::remove_ontology(store, *name);
           fmt::print("removed ontology {}\n", *name);

@@ -1,6 +1,8 @@
-// `placekb seats [--json] [--kitchen..--table..]`: the learned seats of the arrangement model
-// (SPEC §8): per key, each seat's index, position, facing (radians, from the person into
-// the table) and weight, and the number of dish and cutlery placements it holds.
+// `placekb seats [--json] [--png FILE] [--svg FILE] [--kitchen..--table..]`: the learned
+// seats of the arrangement model (SPEC §8): per key, each seat's index, position, facing
+// (radians, from the person into the table) and weight, and the number of dish and cutlery
+// placements it holds. --png/--svg draw the layout of one key (learner::render_seats_*):
+// the seats with their facing and every type's model placed at each seat.
 #include <fmt/format.h>
 
 #include <memory>
@@ -9,6 +11,7 @@
 #include "cli/json.h"
 #include "db/store.h"
 #include "learner/arrangement.h"
+#include "learner/render.h"
 
 namespace {
 
@@ -17,7 +20,24 @@ using namespace placekb;
 struct Options {
   std::optional<std::string> kitchen, human, context, table;
   bool json = false;
+  std::string png, svg;
 };
+
+// The picture of one key's layout: each type's costmap with nothing placed is its
+// seat-relative model at every seat (or its table-level model).
+learner::SeatPicture seat_picture(learner::ArrangementEngine& ae, const learner::Arrangement& a) {
+  learner::SeatPicture pic;
+  pic.title = fmt::format("learned seats ({})", a.seats.size());
+  pic.subtitle =
+      fmt::format("{} / {} / {} / {}", a.key.kitchen, a.key.human, a.key.context, a.key.table);
+  pic.table = ae.surface_box(a.key);
+  for (const auto& s : a.seats) pic.seats.push_back({s.x, s.y, s.facing, s.weight});
+  for (const auto& [type, model] : a.models) {
+    auto cm = learner::arrangement_costmap(a, type, {}, ae.footprints());
+    pic.types.push_back({type, std::move(cm.components)});
+  }
+  return pic;
+}
 
 const cli::Registrar reg{
     "seats", "Print the learned seats (arrangement model)", [](CLI::App& sub) {
@@ -27,16 +47,29 @@ const cli::Registrar reg{
       sub.add_option("--context", o->context, "Only this context");
       sub.add_option("--table", o->table, "Only this table");
       sub.add_flag("--json", o->json, "Write JSON");
+      sub.add_option("--png", o->png, "Draw the seat layout of the key to this PNG file");
+      sub.add_option("--svg", o->svg, "Draw the seat layout of the key to this SVG file");
       return [o](const cli::Context& ctx) {
-        db::OpenOptions oo;
-        oo.read_only = true;
-        auto store = db::Store::open(ctx.db_path, oo);
+        auto store = cli::open_store(ctx.db_path, cli::Access::Read);
         std::vector<learner::Arrangement> all;
         for (const auto& key : learner::arrangement_keys(store)) {
           if ((o->kitchen && *o->kitchen != key.kitchen) || (o->human && *o->human != key.human) ||
               (o->context && *o->context != key.context) || (o->table && *o->table != key.table))
             continue;
           if (auto a = learner::load_arrangement(store, key)) all.push_back(std::move(*a));
+        }
+        if (!o->png.empty() || !o->svg.empty()) {
+          if (all.size() != 1) {
+            fmt::print(stderr,
+                       "placekb seats: {} keys have seats; a picture shows one (choose with "
+                       "--kitchen, --human, --context, --table)\n",
+                       all.size());
+            return 1;
+          }
+          learner::ArrangementEngine ae(store);
+          const learner::SeatPicture pic = seat_picture(ae, all[0]);
+          if (!o->png.empty()) learner::render_seats_png(pic, o->png);
+          if (!o->svg.empty()) learner::render_seats_svg(pic, o->svg);
         }
         if (o->json) {
           fmt::print("[");

@@ -1216,10 +1216,8 @@ ArrangementCostmap arrangement_costmap(const Arrangement& a, const std::string& 
   return cm;
 }
 
-std::optional<Pose> sample_avoiding(const std::vector<Component>& components, const Footprint& self,
-                                    const std::vector<Keepout>& keepout, Sampler& sampler,
-                                    int* component) {
-  if (components.empty()) return std::nullopt;
+std::vector<Component> sharpened(const std::vector<Component>& components) {
+  if (components.empty()) return {};
   const double b = kSharpen;
   std::vector<Component> sharp = components;
   std::vector<double> lw;
@@ -1229,7 +1227,7 @@ std::optional<Pose> sample_avoiding(const std::vector<Component>& components, co
                                          : -kInf);
   }
   const double mx = *std::max_element(lw.begin(), lw.end());
-  if (!std::isfinite(mx)) return std::nullopt;
+  if (!std::isfinite(mx)) return {};
   double sum = 0;
   for (size_t j = 0; j < sharp.size(); ++j) {
     sharp[j].weight = std::exp(lw[j] - mx);
@@ -1238,6 +1236,14 @@ std::optional<Pose> sample_avoiding(const std::vector<Component>& components, co
     sharp[j].yaw_kappa = components[j].yaw_kappa * b;
   }
   for (auto& c : sharp) c.weight /= sum;
+  return sharp;
+}
+
+std::optional<Pose> sample_avoiding_sharpened(const std::vector<Component>& sharp,
+                                              const Footprint& self,
+                                              const std::vector<Keepout>& keepout, Sampler& sampler,
+                                              int* component) {
+  if (sharp.empty()) return std::nullopt;
   for (int t = 0; t < kMaxTries; ++t) {
     Pose p = sampler.sample(sharp);
     if (overlaps_keepout(self, p, keepout)) continue;
@@ -1254,6 +1260,12 @@ std::optional<Pose> sample_avoiding(const std::vector<Component>& components, co
     return p;
   }
   return std::nullopt;
+}
+
+std::optional<Pose> sample_avoiding(const std::vector<Component>& components, const Footprint& self,
+                                    const std::vector<Keepout>& keepout, Sampler& sampler,
+                                    int* component) {
+  return sample_avoiding_sharpened(sharpened(components), self, keepout, sampler, component);
 }
 
 int dominant_component(const std::vector<Component>& components, const Eigen::Vector2d& p) {

@@ -192,6 +192,16 @@ std::optional<Pose> sample_avoiding(const std::vector<Component>& components, co
                                     const std::vector<Keepout>& keepout, Sampler& sampler,
                                     int* component = nullptr);
 
+// The two halves of sample_avoiding, for a caller that samples one costmap many times
+// (the Prolog layer keeps the last sharpened costmap per thread): the components raised
+// to the power kSharpen (empty when none has a positive weight and covariance), and a
+// keep-out sample from such a sharpened list.
+std::vector<Component> sharpened(const std::vector<Component>& components);
+std::optional<Pose> sample_avoiding_sharpened(const std::vector<Component>& sharp,
+                                              const Footprint& self,
+                                              const std::vector<Keepout>& keepout, Sampler& sampler,
+                                              int* component = nullptr);
+
 // The component of highest weighted density at p (-1 for none): whose mean yaw a grid
 // cell or a value lookup uses for the new object's footprint.
 int dominant_component(const std::vector<Component>& components, const Eigen::Vector2d& p);

@@ -189,7 +189,8 @@ void draw_heat(cairo_t* cr, const Layout& l, const Grid& g) {
   cairo().cairo_restore(cr);
 }
 
-void draw_ellipses(cairo_t* cr, const Layout& l, const Component& c, Rgb colour) {
+void draw_ellipses(cairo_t* cr, const Layout& l, const Component& c, Rgb colour,
+                   bool label = true) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(c.cov);
   const Eigen::Vector2d ev = es.eigenvalues().cwiseMax(0.0);
   const Eigen::Vector2d major = es.eigenvectors().col(1);
@@ -215,6 +216,7 @@ void draw_ellipses(cairo_t* cr, const Layout& l, const Component& c, Rgb colour)
   set(cr, colour);
   cairo().cairo_arc(cr, l.px(c.mean.x()), l.py(c.mean.y()), 3, 0, 2 * std::numbers::pi);
   cairo().cairo_fill(cr);
+  if (!label) return;
   set(cr, {0, 0, 0});
   text(cr, l.px(c.mean.x()) + 5, l.py(c.mean.y()) - 5, fmt::format("{}", c.index), 12, true);
 }
@@ -377,37 +379,136 @@ void check(cairo_status_t st, const std::string& path) {
 
 }  // namespace
 
-void render_png(const Costmap& cm, const Grid& grid, const std::string& path,
-                const RenderOptions& opts) {
-  const Layout l = layout(cm, grid, opts);
-  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surf(
-      cairo().cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(l.width),
-                                         static_cast<int>(l.height)),
-      cairo().cairo_surface_destroy);
-  check(cairo().cairo_surface_status(surf.get()), path);
-  std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo().cairo_create(surf.get()),
-                                                        cairo().cairo_destroy);
-  draw(cr.get(), cm, grid, opts, l);
-  check(cairo().cairo_status(cr.get()), path);
-  cairo().cairo_surface_flush(surf.get());
-  check(cairo().cairo_surface_write_to_png(surf.get(), path.c_str()), path);
-}
+namespace {
 
-void render_svg(const Costmap& cm, const Grid& grid, const std::string& path,
-                const RenderOptions& opts) {
-  const Layout l = layout(cm, grid, opts);
+// Writes one picture of layout l to path, as PNG or SVG, drawn by draw(cr).
+template <class Draw>
+void write_picture(const Layout& l, const std::string& path, bool svg, Draw&& draw) {
   std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surf(
-      cairo().cairo_svg_surface_create(path.c_str(), l.width, l.height),
+      svg ? cairo().cairo_svg_surface_create(path.c_str(), l.width, l.height)
+          : cairo().cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(l.width),
+                                               static_cast<int>(l.height)),
       cairo().cairo_surface_destroy);
   check(cairo().cairo_surface_status(surf.get()), path);
   {
     std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo().cairo_create(surf.get()),
                                                           cairo().cairo_destroy);
-    draw(cr.get(), cm, grid, opts, l);
+    draw(cr.get());
     check(cairo().cairo_status(cr.get()), path);
   }
-  cairo().cairo_surface_finish(surf.get());
-  check(cairo().cairo_surface_status(surf.get()), path);
+  if (svg) {
+    cairo().cairo_surface_finish(surf.get());
+    check(cairo().cairo_surface_status(surf.get()), path);
+  } else {
+    cairo().cairo_surface_flush(surf.get());
+    check(cairo().cairo_surface_write_to_png(surf.get(), path.c_str()), path);
+  }
+}
+
+// The seat picture's map area: everything its table, seats and components cover.
+Layout seat_layout(const SeatPicture& pic) {
+  Costmap cm;
+  for (const auto& t : pic.types)
+    cm.components.insert(cm.components.end(), t.components.begin(), t.components.end());
+  cm.surface_box = pic.table;
+  for (const auto& s : pic.seats) {
+    Costmap::Placed p;
+    p.x = s.x;
+    p.y = s.y;
+    cm.placed.push_back(p);
+  }
+  RenderOptions o;
+  o.pixels_per_metre = pic.pixels_per_metre;
+  return layout(cm, Grid{}, o);
+}
+
+void draw_seats(cairo_t* cr, const SeatPicture& pic, const Layout& l) {
+  cairo().cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo().cairo_paint(cr);
+  cairo().cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
+  cairo().cairo_rectangle(cr, kMargin, kMargin, l.map_w, l.map_h);
+  cairo().cairo_fill(cr);
+  if (pic.table) {
+    const auto& b = *pic.table;
+    cairo().cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+    cairo().cairo_set_line_width(cr, 2.5);
+    cairo().cairo_rectangle(cr, l.px(b.xmin), l.py(b.ymax), (b.xmax - b.xmin) * l.s,
+                            (b.ymax - b.ymin) * l.s);
+    cairo().cairo_stroke(cr);
+  }
+  for (size_t t = 0; t < pic.types.size(); ++t)
+    for (const auto& c : pic.types[t].components)
+      draw_ellipses(cr, l, c, palette(static_cast<int>(t)), /*label=*/false);
+  for (size_t i = 0; i < pic.seats.size(); ++i) {
+    const auto& s = pic.seats[i];
+    const double x = l.px(s.x), y = l.py(s.y);
+    cairo().cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo().cairo_new_path(cr);
+    cairo().cairo_arc(cr, x, y, 6, 0, 2 * std::numbers::pi);
+    cairo().cairo_fill(cr);
+    cairo().cairo_set_line_width(cr, 2.5);
+    arrow(cr, x, y, s.facing, 0.12 * l.s);
+    // The index behind the seat, on the person's side.
+    const double bx = x - std::cos(s.facing) * 22, by = y + std::sin(s.facing) * 22;
+    text(cr, bx - 4, by + 5, fmt::format("{}", i), 14, true);
+  }
+  double lx = kMargin * 2 + l.map_w, ly = kMargin + 6;
+  cairo().cairo_set_source_rgb(cr, 0, 0, 0);
+  text(cr, lx, ly, pic.title, 15, true);
+  ly += 18;
+  text(cr, lx, ly, pic.subtitle, 10);
+  ly += 24;
+  cairo().cairo_set_line_width(cr, 2.5);
+  arrow(cr, lx + 2, ly - 4, 0, 18);
+  text(cr, lx + 26, ly, "seat: facing into the table, index behind", 10);
+  ly += 20;
+  for (const auto& s : pic.seats) {
+    const size_t i = static_cast<size_t>(&s - pic.seats.data());
+    text(cr, lx, ly,
+         fmt::format("seat {}  ({:.3f}, {:.3f})  facing {:.2f}  weight {:.3f}", i, s.x, s.y,
+                     s.facing, s.weight),
+         10);
+    ly += 14;
+  }
+  ly += 10;
+  for (size_t t = 0; t < pic.types.size(); ++t) {
+    set(cr, palette(static_cast<int>(t)));
+    cairo().cairo_set_line_width(cr, 2);
+    cairo().cairo_new_path(cr);
+    cairo().cairo_arc(cr, lx + 7, ly - 4, 6, 0, 2 * std::numbers::pi);
+    cairo().cairo_stroke(cr);
+    cairo().cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, lx + 20, ly,
+         fmt::format("{} ({} components)", pic.types[t].type, pic.types[t].components.size()), 10);
+    ly += 16;
+    if (ly > l.height - 40) break;
+  }
+  ly += 8;
+  text(cr, lx, ly, "ellipses: 1, 2, 3 sigma (dashed)", 10);
+}
+
+}  // namespace
+
+void render_png(const Costmap& cm, const Grid& grid, const std::string& path,
+                const RenderOptions& opts) {
+  const Layout l = layout(cm, grid, opts);
+  write_picture(l, path, false, [&](cairo_t* cr) { draw(cr, cm, grid, opts, l); });
+}
+
+void render_svg(const Costmap& cm, const Grid& grid, const std::string& path,
+                const RenderOptions& opts) {
+  const Layout l = layout(cm, grid, opts);
+  write_picture(l, path, true, [&](cairo_t* cr) { draw(cr, cm, grid, opts, l); });
+}
+
+void render_seats_png(const SeatPicture& pic, const std::string& path) {
+  const Layout l = seat_layout(pic);
+  write_picture(l, path, false, [&](cairo_t* cr) { draw_seats(cr, pic, l); });
+}
+
+void render_seats_svg(const SeatPicture& pic, const std::string& path) {
+  const Layout l = seat_layout(pic);
+  write_picture(l, path, true, [&](cairo_t* cr) { draw_seats(cr, pic, l); });
 }
 
 }  // namespace placekb::learner

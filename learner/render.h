@@ -5,7 +5,9 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "learner/costmap.h"
 #include "learner/grid.h"
@@ -24,5 +26,27 @@ void render_png(const Costmap& cm, const Grid& grid, const std::string& path,
                 const RenderOptions& opts = {});
 void render_svg(const Costmap& cm, const Grid& grid, const std::string& path,
                 const RenderOptions& opts = {});
+
+// A learned seat layout (SPEC §8, `placekb seats --png/--svg`): the table, each seat as a
+// dot with an arrow along its facing (from the person into the table) and its index, and
+// each type's seat-relative model placed at every seat (1/2/3-sigma ellipses in the map
+// frame, one colour per type).
+struct SeatPicture {
+  struct SeatMark {
+    double x = 0, y = 0, facing = 0, weight = 0;
+  };
+  struct TypeMark {
+    std::string type;
+    std::vector<Component> components;  // map frame
+  };
+  std::string title, subtitle;
+  std::optional<Box> table;
+  std::vector<SeatMark> seats;
+  std::vector<TypeMark> types;
+  double pixels_per_metre = 320;
+};
+
+void render_seats_png(const SeatPicture& pic, const std::string& path);
+void render_seats_svg(const SeatPicture& pic, const std::string& path);
 
 }  // namespace placekb::learner

@@ -123,9 +123,9 @@ Options get_options(term_t list, bool query_options) {
     kModel,
     kIgnored
   };
-  static const OptionNames costmap_names{"kitchen", "human",      "context", "table",
-                                         "role",    "resolved",   "placed",  "resolution",
-                                         "weights", "grid",       "model",   "ignored"};
+  static const OptionNames costmap_names{"kitchen", "human",    "context", "table",
+                                         "role",    "resolved", "placed",  "resolution",
+                                         "weights", "grid",     "model",   "ignored"};
   static const OptionNames location_names{"kitchen", "human", "context",
                                           "table",   "role",  "resolved"};
   const OptionValues v = read_options(list, query_options ? costmap_names : location_names);
@@ -182,20 +182,32 @@ std::vector<Component> get_components(term_t costmap, term_t* grid_out = nullptr
     throw_type_error("placekb_costmap", costmap);
   if (grid_out) *grid_out = get_arg(2, costmap);
   std::vector<Component> out;
+  // One set of term refs for every component: a planner calls costmap_value/4 and
+  // costmap_sample/2 in its inner loop, and fresh refs per argument were most of the
+  // cost of reading a 15-component arrangement costmap.
+  const term_t r = PL_new_term_refs(5);
+  if (!r) throw Raised{};
+  const term_t mean = r, cov = r + 1, yaw = r + 2, a = r + 3, b = r + 4;
+  auto num = [&](size_t i, term_t t) {
+    double v = 0;
+    if (!PL_get_arg(i, t, a)) throw Raised{};
+    return PL_get_float(a, &v) ? v : get_number(a);  // get_number raises the type error
+  };
   for_each_element(get_arg(1, costmap), [&](term_t c) {
     if (!PL_is_functor(c, f_comp)) throw_type_error("placekb_component", c);
     Component k;
-    k.index = static_cast<int>(get_int_in(get_arg(1, c), 0, std::numeric_limits<int>::max()));
-    k.weight = get_number(get_arg(2, c));
-    term_t mean = get_arg(3, c), cov = get_arg(4, c), yaw = get_arg(5, c);
+    if (!PL_get_arg(1, c, b)) throw Raised{};
+    k.index = static_cast<int>(get_int_in(b, 0, std::numeric_limits<int>::max()));
+    k.weight = num(2, c);
+    if (!PL_get_arg(3, c, mean) || !PL_get_arg(4, c, cov) || !PL_get_arg(5, c, yaw)) throw Raised{};
     if (!PL_is_functor(mean, f_mean)) throw_type_error("placekb_mean", mean);
     if (!PL_is_functor(cov, f_cov)) throw_type_error("placekb_cov", cov);
     if (!PL_is_functor(yaw, f_yaw)) throw_type_error("placekb_yaw", yaw);
-    k.mean = {get_number(get_arg(1, mean)), get_number(get_arg(2, mean))};
-    const double xy = get_number(get_arg(2, cov));
-    k.cov << get_number(get_arg(1, cov)), xy, xy, get_number(get_arg(3, cov));
-    k.yaw_mu = get_number(get_arg(1, yaw));
-    k.yaw_kappa = get_number(get_arg(2, yaw));
+    k.mean = {num(1, mean), num(2, mean)};
+    const double xx = num(1, cov), xy = num(2, cov), yy = num(3, cov);
+    k.cov << xx, xy, xy, yy;
+    k.yaw_mu = num(1, yaw);
+    k.yaw_kappa = num(2, yaw);
     out.push_back(k);
   });
   return out;
@@ -429,6 +441,33 @@ foreign_t pl_symbolic_location(term_t a0, int, control_t ctx) {
   });
 }
 
+// The sharpened components of the last arrangement costmap sampled on this thread
+// (learner::sharpened): a planner draws from one costmap many times, and sharpening
+// costs a determinant, two logs and an exponential per component.
+struct SharpCache {
+  std::vector<Component> key, sharp;
+};
+thread_local SharpCache tl_sharp;
+
+bool same_components(const std::vector<Component>& a, const std::vector<Component>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const Component &x = a[i], &y = b[i];
+    if (x.index != y.index || x.weight != y.weight || x.mean != y.mean || x.cov != y.cov ||
+        x.yaw_mu != y.yaw_mu || x.yaw_kappa != y.yaw_kappa)
+      return false;
+  }
+  return true;
+}
+
+const std::vector<Component>& sharpened_cached(const std::vector<Component>& cs) {
+  if (!same_components(tl_sharp.key, cs)) {
+    tl_sharp.sharp = learner::sharpened(cs);
+    tl_sharp.key = cs;
+  }
+  return tl_sharp.sharp;
+}
+
 // costmap_sample(+Costmap, -pose(X, Y, Yaw)): one pose from the thread's sampler; fails
 // for an empty costmap.
 foreign_t pl_costmap_sample(term_t a0, int, control_t ctx) {
@@ -438,7 +477,7 @@ foreign_t pl_costmap_sample(term_t a0, int, control_t ctx) {
     learner::Footprint self;
     std::vector<learner::Keepout> ko;
     if (get_keepout(a0, self, ko)) {
-      auto p = learner::sample_avoiding(cs, self, ko, tl_sampler);
+      auto p = learner::sample_avoiding_sharpened(sharpened_cached(cs), self, ko, tl_sampler);
       return p && unify_pose(a0 + 1, *p);
     }
     return unify_pose(a0 + 1, tl_sampler.sample(cs));
@@ -456,8 +495,9 @@ foreign_t pl_costmap_samples(term_t a0, int, control_t ctx) {
     std::vector<learner::Keepout> ko;
     if (!cs.empty() && get_keepout(a0, self, ko)) {
       // Each pose avoids the keep-out; a pose that finds no room ends the list early.
+      const auto& sharp = sharpened_cached(cs);
       for (int64_t i = 0; i < n; ++i) {
-        auto p = learner::sample_avoiding(cs, self, ko, tl_sampler);
+        auto p = learner::sample_avoiding_sharpened(sharp, self, ko, tl_sampler);
         if (!p) break;
         if (!check(PL_unify_list(list, head, list)) || !unify_pose(head, *p)) return false;
       }

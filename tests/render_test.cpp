@@ -115,3 +115,43 @@ TEST_CASE("render_svg writes an SVG document; an empty costmap still renders") {
   CHECK(std::filesystem::file_size(dir.file("empty.png")) > 500);
   CHECK_THROWS_AS(render_png(cm, g, dir.file("no/such/dir/x.png")), Error);
 }
+
+TEST_CASE("render_seats_png draws each seat as a black dot where the seat is") {
+  test::TempDir dir("render");
+  SeatPicture pic;
+  pic.title = "learned seats (2)";
+  pic.table = Box{-1.32, 0.565, -0.515, 3.02};
+  pic.pixels_per_metre = 300;
+  pic.seats = {{-0.67, 1.05, 3.14159, 0.6}, {-1.17, 2.40, 0.0, 0.4}};
+  Component c;
+  c.index = 0;
+  c.weight = 1;
+  c.mean = {-0.67, 1.25};  // a spoon right of seat 0, looking from the person
+  c.cov << 0.0004, 0, 0, 0.002;
+  pic.types = {{"SpoonSoup", {c}}};
+  const auto path = dir.file("seats.png");
+  render_seats_png(pic, path);
+  auto* img = cairo_image_surface_create_from_png(path.c_str());
+  REQUIRE(cairo_surface_status(img) == CAIRO_STATUS_SUCCESS);
+  // Map px = 30 + (x - xmin) * s with the picture's 5 cm padding (as above).
+  auto pixel = [&](double x, double y) {
+    const int px = static_cast<int>(30 + (x - (-1.37)) * 300);
+    const int py = static_cast<int>(30 + (3.07 - y) * 300);
+    const unsigned char* d = cairo_image_surface_get_data(img);
+    const auto* p =
+        reinterpret_cast<const uint32_t*>(d + py * cairo_image_surface_get_stride(img)) + px;
+    return ((*p >> 16) & 255) + ((*p >> 8) & 255) + (*p & 255);
+  };
+  CHECK(pixel(-0.67, 1.05) < 60);  // seat 0's dot
+  CHECK(pixel(-1.17, 2.40) < 60);  // seat 1's dot
+  CHECK(pixel(-0.9, 2.0) > 700);   // empty table
+  cairo_surface_destroy(img);
+
+  const auto svg = dir.file("seats.svg");
+  render_seats_svg(pic, svg);
+  std::ifstream in(svg);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  CHECK(ss.str().find("</svg>") != std::string::npos);
+  CHECK_THROWS_AS(render_seats_png(pic, dir.file("no/such/dir/x.png")), Error);
+}
