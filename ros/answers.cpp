@@ -11,8 +11,10 @@
 
 #include "base/error.h"
 #include "db/store.h"
+#include "learner/arrangement.h"
 #include "learner/costmap.h"
 #include "learner/model.h"
+#include "learner/vonmises.h"
 
 namespace placekb::ros_node {
 
@@ -20,9 +22,17 @@ using learner::Key;
 using learner::Role;
 
 struct Answerer::Impl {
-  Impl(db::Store s, Logger l) : store(std::move(s)), engine(store), log(std::move(l)) {}
+  Impl(db::Store s, Logger l, bool arr)
+      : store(std::move(s)),
+        engine(store),
+        arrangements(store),
+        log(std::move(l)),
+        use_arrangement(arr) {}
 
   CostmapResponse costmap(const CostmapRequest& req);
+  // The arrangement's answer for a destination query, or nullopt when the key or the
+  // type has no arrangement model (the thesis answers then).
+  std::optional<CostmapResponse> arrangement_costmap(const Key& k, const CostmapRequest& req);
   std::string symbolic_location(const SymbolicLocationRequest& req);
   // The key a request names: a field naming no stored value falls back to the only
   // stored one (logged), else fails listing them.
@@ -34,7 +44,9 @@ struct Answerer::Impl {
 
   db::Store store;
   learner::CostmapEngine engine;
+  learner::ArrangementEngine arrangements;
   Logger log;
+  bool use_arrangement = false;
   db::ChangeStamp seen;
   bool loaded = false;
   std::vector<Key> keys;
@@ -43,12 +55,14 @@ struct Answerer::Impl {
   std::set<std::string> logged;
 };
 
-std::unique_ptr<Answerer> Answerer::open(const std::string& path, Logger log) {
+std::unique_ptr<Answerer> Answerer::open(const std::string& path, Logger log,
+                                         const std::string& model) {
+  check_model_option(model);
   db::OpenOptions oo;
   oo.read_only = true;  // SQLITE_OPEN_READONLY (mode=ro), not immutable
   oo.create = false;
-  return std::unique_ptr<Answerer>(
-      new Answerer(std::make_unique<Impl>(db::Store::open(path, oo), std::move(log))));
+  return std::unique_ptr<Answerer>(new Answerer(
+      std::make_unique<Impl>(db::Store::open(path, oo), std::move(log), model == "arrangement")));
 }
 
 Answerer::Answerer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -63,13 +77,9 @@ std::string Answerer::symbolic_location(const SymbolicLocationRequest& req) {
 }
 
 void check_model_option(const std::string& model) {
-  if (model == "thesis") return;
-  if (model == "arrangement")
-    throw Error(Error::Kind::InvalidArgument,
-                "~model arrangement (SPEC section 8) is not available in this build of "
-                "placekb-ros; use ~model thesis");
+  if (model == "thesis" || model == "arrangement") return;
   throw Error(Error::Kind::InvalidArgument,
-              fmt::format("unknown ~model '{}': expected thesis", model));
+              fmt::format("unknown ~model '{}': expected thesis or arrangement", model));
 }
 
 double box_side(double a, double b, double d) {
@@ -147,6 +157,26 @@ double Answerer::Impl::learned_weight(const Key& key, const std::string& type, R
                           learner::role_name(role), type));
 }
 
+namespace {
+// One component of an answer: mean, row-major covariance, weight, the reference's box,
+// angles as (mean, variance).
+void add_component(CostmapResponse& r, const learner::Component& c, double weight, double yaw_var) {
+  r.means.push_back(c.mean.x());
+  r.means.push_back(c.mean.y());
+  r.covs.push_back(c.cov(0, 0));
+  r.covs.push_back(c.cov(0, 1));
+  r.covs.push_back(c.cov(1, 0));
+  r.covs.push_back(c.cov(1, 1));
+  r.weights.push_back(weight);
+  const double side = box_side(c.cov(0, 0), 0.5 * (c.cov(0, 1) + c.cov(1, 0)), c.cov(1, 1));
+  r.bottom_lefts.push_back({c.mean.x() - side / 2, c.mean.y() - side / 2, 0.0});
+  r.widths.push_back(side);
+  r.heights.push_back(side);
+  r.angles.push_back(c.yaw_mu);
+  r.angles.push_back(yaw_var);
+}
+}  // namespace
+
 CostmapResponse Answerer::Impl::costmap(const CostmapRequest& req) {
   const size_t n = req.placed_types.size();
   if (req.placed_x.size() != n || req.placed_y.size() != n)
@@ -170,6 +200,10 @@ CostmapResponse Answerer::Impl::costmap(const CostmapRequest& req) {
     } catch (const Error&) {
       // No storage model: the destination query below says what is wrong, if anything.
     }
+  }
+
+  if (use_arrangement && role == Role::Destination) {
+    if (auto r = arrangement_costmap(k, req)) return std::move(*r);
   }
 
   learner::CostmapQuery q;
@@ -199,20 +233,36 @@ CostmapResponse Answerer::Impl::costmap(const CostmapRequest& req) {
   r.widths.reserve(m);
   r.heights.reserve(m);
   r.angles.reserve(2 * m);
-  for (const auto& c : cm.components) {
-    r.means.push_back(c.mean.x());
-    r.means.push_back(c.mean.y());
-    r.covs.push_back(c.cov(0, 0));
-    r.covs.push_back(c.cov(0, 1));
-    r.covs.push_back(c.cov(1, 0));
-    r.covs.push_back(c.cov(1, 1));
-    r.weights.push_back(learned_weight(cm.key, cm.type, cm.role, c.index));
-    const double side = box_side(c.cov(0, 0), 0.5 * (c.cov(0, 1) + c.cov(1, 0)), c.cov(1, 1));
-    r.bottom_lefts.push_back({c.mean.x() - side / 2, c.mean.y() - side / 2, 0.0});
-    r.widths.push_back(side);
-    r.heights.push_back(side);
-    r.angles.push_back(c.yaw_mu);
-    r.angles.push_back(c.yaw_var);
+  for (const auto& c : cm.components)
+    add_component(r, c, learned_weight(cm.key, cm.type, cm.role, c.index), c.yaw_var);
+  return r;
+}
+
+std::optional<CostmapResponse> Answerer::Impl::arrangement_costmap(const Key& k,
+                                                                   const CostmapRequest& req) {
+  const learner::Arrangement* a = arrangements.arrangement(k);
+  if (!a || arrangements.resolve(*a, req.object_type).empty()) {
+    log_once(LogLevel::Info,
+             fmt::format("{} has no arrangement model under {}/{}/{}/{}; the thesis model answers",
+                         req.object_type, k.kitchen, k.human, k.context, k.table));
+    return std::nullopt;
+  }
+  std::vector<learner::PlacedPose> placed;
+  placed.reserve(req.placed_types.size());
+  for (size_t i = 0; i < req.placed_types.size(); ++i)
+    placed.push_back({req.placed_types[i], req.placed_x[i], req.placed_y[i], std::nullopt});
+  const learner::ArrangementCostmap am = arrangements.query(k, req.object_type, placed);
+  for (const auto& p : am.ignored)
+    log_once(LogLevel::Warn, fmt::format("placed {} at ({:.3f}, {:.3f}) is at no learned seat "
+                                         "under {}/{}/{}/{}; it anchors nothing",
+                                         p.type, p.x, p.y, k.kitchen, k.human, k.context, k.table));
+  if (am.components.empty())
+    throw Error(Error::Kind::NotFound, fmt::format("no costmap left for {}", req.object_type));
+  CostmapResponse r;
+  for (const auto& c : am.components) {
+    // The wrapped-normal variance of the von Mises of concentration kappa: -2 ln A1(kappa).
+    const double var = -2 * std::log(std::max(learner::bessel_ratio_a1(c.yaw_kappa), 1e-300));
+    add_component(r, c, c.weight, var);
   }
   return r;
 }

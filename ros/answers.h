@@ -14,6 +14,11 @@
 // - the box of a component is square, centred on its mean, of side 7 * 2 * sqrt of the
 //   largest eigenvalue of its covariance, z = 0.
 // `angles` are the von Mises circular mean and its wrapped-normal variance.
+// With ~model arrangement a destination answer is the arrangement costmap (SPEC §8) of
+// the placed objects (positions only: the service carries no yaw), its weights the
+// costmap's own (they sum to 1; the arrangement has no fixed component list to take
+// learned weights from), and a type without an arrangement model gets the thesis
+// answer (logged once).
 // Every failure is a placekb::Error whose message is what the client sees.
 //
 // This header is C++17 and names no core header: roscpp 1.15's serialization does not
@@ -50,8 +55,10 @@ struct SymbolicLocationRequest {
 enum class LogLevel { Info, Warn };
 using Logger = std::function<void(LogLevel, const std::string&)>;
 
-// The node's model option (`~model`): only "thesis" (SPEC §5) is available; anything else
-// is Error(InvalidArgument) saying so.
+// The node's model option (`~model`): "thesis" (SPEC §5, the default) or "arrangement"
+// (SPEC §8: destination costmaps from the arrangement model, conditioned on the placed
+// objects; storage costmaps, and types the arrangement has no model of, stay the
+// thesis's). Anything else is Error(InvalidArgument) saying so.
 void check_model_option(const std::string& model);
 
 // The reference's box side for a covariance [[a, b], [b, d]]: 14 * sqrt(largest eigenvalue).
@@ -62,8 +69,10 @@ double box_side(double a, double b, double d);
 // the engine): the node serves its callbacks from one thread.
 class Answerer {
  public:
-  // Error(NotFound) when the file does not exist; never creates one.
-  static std::unique_ptr<Answerer> open(const std::string& path, Logger log);
+  // Error(NotFound) when the file does not exist; never creates one. model: as
+  // check_model_option takes it.
+  static std::unique_ptr<Answerer> open(const std::string& path, Logger log,
+                                        const std::string& model = "thesis");
   ~Answerer();
   Answerer(const Answerer&) = delete;
   Answerer& operator=(const Answerer&) = delete;

@@ -4,7 +4,7 @@
 // in the reference, so they resolve to /get_costmap and /get_symbolic_location. The
 // answers come from a placekb store opened read-only (ros/answers.h).
 //
-//   placekb-ros [--db FILE] [--model thesis] [ROS remappings such as __name:=other]
+//   placekb-ros [--db FILE] [--model thesis|arrangement] [ROS remappings such as __name:=other]
 //
 // The store is --db, else the private param ~db, else $PLACEKB_DB, else ./placekb.db;
 // ~model (or --model) defaults to thesis. A failing request fails that call with the
@@ -33,7 +33,7 @@ struct UsageError : std::runtime_error {
 };
 
 const char* kUsage =
-    "usage: placekb-ros [--db FILE] [--model thesis] [ROS remappings]\n"
+    "usage: placekb-ros [--db FILE] [--model thesis|arrangement] [ROS remappings]\n"
     "Serves get_costmap and get_symbolic_location (costmap_learning's services) from a\n"
     "placekb store, opened read-only. The store is --db, else ~db, else $PLACEKB_DB, else\n"
     "./placekb.db; ~model / --model defaults to thesis.\n";
@@ -119,13 +119,15 @@ int main(int argc, char** argv) {
   try {
     ros_node::check_model_option(model);
     // Read-only (SQLite mode=ro), so a store relearned meanwhile is seen at the next call.
-    answers =
-        ros_node::Answerer::open(db_path, [](ros_node::LogLevel level, const std::string& msg) {
+    answers = ros_node::Answerer::open(
+        db_path,
+        [](ros_node::LogLevel level, const std::string& msg) {
           if (level == ros_node::LogLevel::Warn)
             ROS_WARN("%s", msg.c_str());
           else
             ROS_INFO("%s", msg.c_str());
-        });
+        },
+        model);
   } catch (const std::exception& e) {
     ROS_FATAL("placekb-ros: %s", e.what());
     return 1;

@@ -63,7 +63,7 @@ def cli(*argv):
 
 
 def library_costmap(type_, placed=(), storage=False):
-    argv = ["costmap", type_, "--json", "--resolution", "0.05"]
+    argv = ["costmap", type_, "--json", "--resolution", "0.05", "--model", "thesis"]
     for t, x, y in placed:
         argv += ["--placed", f"{t}:{x!r},{y!r}"]
     if storage:

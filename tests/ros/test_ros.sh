@@ -117,12 +117,19 @@ pids+=($two_pid)
 PYTHONPATH="$dir/py${PYTHONPATH:+:$PYTHONPATH}" $PY "$here/check_node.py" --build "$build" \
   --db "$store" --srv-ours "$src/ros/srv" --srv-shared "$srv_shared" --node-pid "$node_pid" --two-pid "$two_pid"
 
-# A ~model other than thesis is refused at start, clearly.
-if out="$("$pkg/placekb-ros" --db "$store" --model arrangement __name:=placekb_model_check 2>&1)"; then
-  echo "FAIL: test-ros: --model arrangement was accepted" >&2
+# The arrangement model (SPEC §8) from a node started with --model arrangement.
+"$pkg/placekb-ros" --db "$store" --model arrangement __ns:=/arr >"$dir/arr.log" 2>&1 &
+arr_pid=$!
+pids+=($arr_pid)
+PYTHONPATH="$dir/py${PYTHONPATH:+:$PYTHONPATH}" $PY "$here/check_arrangement.py" --build "$build" \
+  --db "$store" --node-pid "$arr_pid"
+
+# An unknown ~model is refused at start, clearly.
+if out="$("$pkg/placekb-ros" --db "$store" --model bogus __name:=placekb_model_check 2>&1)"; then
+  echo "FAIL: test-ros: --model bogus was accepted" >&2
   exit 1
 fi
-grep -q "arrangement" <<<"$out" || { echo "FAIL: test-ros: unclear --model refusal: $out" >&2; exit 1; }
+grep -q "expected thesis or arrangement" <<<"$out" || { echo "FAIL: test-ros: unclear --model refusal: $out" >&2; exit 1; }
 # A store that does not exist is refused, not created.
 if "$pkg/placekb-ros" --db "$dir/missing.db" __name:=placekb_missing_check >/dev/null 2>&1 ||
   [[ -e "$dir/missing.db" ]]; then
