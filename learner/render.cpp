@@ -238,23 +238,32 @@ void arrow(cairo_t* cr, double x0, double y0, double yaw, double len) {
   cairo().cairo_stroke(cr);
 }
 
+// The map area's light background.
+void draw_map_area(cairo_t* cr, const Layout& l) {
+  cairo().cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
+  cairo().cairo_rectangle(cr, kMargin, kMargin, l.map_w, l.map_h);
+  cairo().cairo_fill(cr);
+}
+
+// The surface's (table's) outline, where known.
+void draw_outline(cairo_t* cr, const Layout& l, const std::optional<Box>& box) {
+  if (!box) return;
+  const auto& b = *box;
+  cairo().cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+  cairo().cairo_set_line_width(cr, 2.5);
+  cairo().cairo_rectangle(cr, l.px(b.xmin), l.py(b.ymax), (b.xmax - b.xmin) * l.s,
+                          (b.ymax - b.ymin) * l.s);
+  cairo().cairo_stroke(cr);
+}
+
 void draw(cairo_t* cr, const Costmap& cm, const Grid& g, const RenderOptions& o, const Layout& l) {
   cairo().cairo_set_source_rgb(cr, 1, 1, 1);
   cairo().cairo_paint(cr);
 
   // Map frame: a light frame around the area, the heat map, the surface outline.
-  cairo().cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
-  cairo().cairo_rectangle(cr, kMargin, kMargin, l.map_w, l.map_h);
-  cairo().cairo_fill(cr);
+  draw_map_area(cr, l);
   draw_heat(cr, l, g);
-  if (cm.surface_box) {
-    const auto& b = *cm.surface_box;
-    cairo().cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
-    cairo().cairo_set_line_width(cr, 2.5);
-    cairo().cairo_rectangle(cr, l.px(b.xmin), l.py(b.ymax), (b.xmax - b.xmin) * l.s,
-                            (b.ymax - b.ymin) * l.s);
-    cairo().cairo_stroke(cr);
-  }
+  draw_outline(cr, l, cm.surface_box);
   for (size_t i = 0; i < cm.components.size(); ++i)
     draw_ellipses(cr, l, cm.components[i], palette(cm.components[i].index));
 
@@ -425,17 +434,8 @@ Layout seat_layout(const SeatPicture& pic) {
 void draw_seats(cairo_t* cr, const SeatPicture& pic, const Layout& l) {
   cairo().cairo_set_source_rgb(cr, 1, 1, 1);
   cairo().cairo_paint(cr);
-  cairo().cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
-  cairo().cairo_rectangle(cr, kMargin, kMargin, l.map_w, l.map_h);
-  cairo().cairo_fill(cr);
-  if (pic.table) {
-    const auto& b = *pic.table;
-    cairo().cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
-    cairo().cairo_set_line_width(cr, 2.5);
-    cairo().cairo_rectangle(cr, l.px(b.xmin), l.py(b.ymax), (b.xmax - b.xmin) * l.s,
-                            (b.ymax - b.ymin) * l.s);
-    cairo().cairo_stroke(cr);
-  }
+  draw_map_area(cr, l);
+  draw_outline(cr, l, pic.table);
   for (size_t t = 0; t < pic.types.size(); ++t)
     for (const auto& c : pic.types[t].components)
       draw_ellipses(cr, l, c, palette(static_cast<int>(t)), /*label=*/false);

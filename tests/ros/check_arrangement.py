@@ -10,6 +10,7 @@ with nothing placed every learned seat gets a place.
 """
 import argparse, json, math, os, subprocess, sys
 
+from checks import alive, check, close, finish, placekb_json
 import rospy
 from costmap_learning.srv import GetCostmap, GetCostmapRequest
 
@@ -19,25 +20,10 @@ ap.add_argument("--build", required=True)
 ap.add_argument("--db", required=True)
 ap.add_argument("--node-pid", type=int, required=True)
 args = ap.parse_args()
-failures, checks = [], 0
-
-
-def check(cond, what):
-    global checks
-    checks += 1
-    if not cond:
-        failures.append(what)
-        print(f"FAIL: {what}", flush=True)
-
-
-def close(a, b, tol=1e-9):
-    return abs(a - b) <= tol * max(1.0, abs(a), abs(b))
 
 
 def cli(*argv):
-    out = subprocess.run([os.path.join(args.build, "placekb"), "--db", args.db, *argv],
-                         check=True, stdout=subprocess.PIPE, text=True).stdout
-    return json.loads(out)
+    return placekb_json(args.build, args.db, *argv)
 
 
 def library(type_, placed=()):
@@ -104,11 +90,5 @@ try:
     check(False, "bowl with every seat taken: the call succeeded")
 except rospy.ServiceException as e:
     check("no costmap left" in str(e), f"bowl with every seat taken: {e}")
-try:
-    os.kill(args.node_pid, 0)
-    alive = True
-except OSError:
-    alive = False
-check(alive, "the arrangement node lives after all of it")
-print(f"test-ros arrangement: {checks} checks, {len(failures)} failed", flush=True)
-sys.exit(1 if failures else 0)
+check(alive(args.node_pid), "the arrangement node lives after all of it")
+finish("test-ros arrangement")

@@ -14,6 +14,7 @@ and a store relearned while the node runs.
 """
 import argparse, itertools, json, math, os, subprocess, sys
 
+from checks import alive, check, close, failures, finish, placekb_json
 import rospy
 import rosservice
 import genmsg.msg_loader as msg_loader
@@ -32,34 +33,14 @@ ap.add_argument("--node-pid", type=int, required=True)
 ap.add_argument("--two-pid", type=int, required=True, help="the node on the two-human store, ns /two")
 args = ap.parse_args()
 
-failures = []
-checks = 0
-
-
-def check(cond, what):
-    global checks
-    checks += 1
-    if not cond:
-        failures.append(what)
-        print(f"FAIL: {what}", flush=True)
-
-
-def close(a, b, tol=1e-12):
-    return abs(a - b) <= tol * max(1.0, abs(a), abs(b))
 
 
 def node_alive(pid=None):
-    try:
-        os.kill(pid or args.node_pid, 0)
-        return True
-    except OSError:
-        return False
+    return alive(pid or args.node_pid)
 
 
 def cli(*argv):
-    out = subprocess.run([os.path.join(args.build, "placekb"), "--db", args.db, *argv],
-                         check=True, stdout=subprocess.PIPE, text=True).stdout
-    return json.loads(out)
+    return placekb_json(args.build, args.db, *argv)
 
 
 def library_costmap(type_, placed=(), storage=False):
@@ -286,5 +267,4 @@ check(node_alive(), "the node lives after all of it")
 
 get_costmap.close()
 get_location.close()
-print(f"test-ros: {checks} checks, {len(failures)} failed", flush=True)
-sys.exit(1 if failures else 0)
+finish("test-ros")
