@@ -144,7 +144,7 @@ const cli::Registrar reg{
             const bool need_grid = o->json || !o->png.empty() || !o->svg.empty();
             learner::Grid grid;
             if (need_grid && !am.components.empty()) {
-              grid = learner::make_grid(tmp, o->resolution);
+              grid = learner::make_grid(tmp, o->resolution, learner::kArrangementNegligible);
               learner::mask_grid(grid, am.components, am.footprint, am.keepout);
             }
             learner::RenderOptions ro;

@@ -69,7 +69,7 @@ int cells_along(double lo, double hi, double res) {
 
 }  // namespace
 
-Grid make_grid(const Costmap& cm, double resolution) {
+Grid make_grid(const Costmap& cm, double resolution, double negligible) {
   if (!(resolution > 0) || !std::isfinite(resolution))
     throw Error(Error::Kind::InvalidArgument,
                 fmt::format("resolution must be a positive number of metres, not {}", resolution));
@@ -85,11 +85,11 @@ Grid make_grid(const Costmap& cm, double resolution) {
                             cols, rows, kMaxGridCells));
   return make_grid_at(cm.components, b.xmin, b.ymin, resolution,
                       cells_along(b.xmin, b.xmax, resolution),
-                      cells_along(b.ymin, b.ymax, resolution));
+                      cells_along(b.ymin, b.ymax, resolution), negligible);
 }
 
 Grid make_grid_at(const std::vector<Component>& components, double origin_x, double origin_y,
-                  double resolution, int cols, int rows) {
+                  double resolution, int cols, int rows, double negligible) {
   if (!(resolution > 0) || !std::isfinite(resolution) || cols < 0 || rows < 0 ||
       static_cast<double>(cols) * rows > static_cast<double>(kMaxGridCells))
     throw Error(Error::Kind::InvalidArgument,
@@ -104,7 +104,11 @@ Grid make_grid_at(const std::vector<Component>& components, double origin_x, dou
   if (g.values.empty()) return g;
 
   // Row by row: the exponents of one component along a row first (a loop the compiler
-  // vectorises, the row's y terms hoisted), then their exponentials.
+  // vectorises, the row's y terms hoisted), then their exponentials. Only the columns
+  // where the exponent is above the cut are computed: -746 by default, below which
+  // std::exp returns exactly 0, so the cells left out would add exactly 0 (the grid is
+  // bit for bit the full sum); ln(negligible) when given.
+  const double kTwiceCut = negligible > 0 ? -2 * std::log(negligible) : 2 * 746.0;
   const auto terms = prepare(components);
   std::vector<double> ex(g.cols);
   for (int r = 0; r < g.rows; ++r) {
@@ -113,11 +117,20 @@ Grid make_grid_at(const std::vector<Component>& components, double origin_x, dou
     for (const auto& p : terms) {
       const double dy = y - p.my;
       const double cy = p.c * dy * dy, by = 2 * p.b * dy;
-      for (int i = 0; i < g.cols; ++i) {
+      // a d^2 + 2 b dy d + c dy^2 < kTwiceCut between the roots in d (a > 0: the
+      // precision of a positive definite covariance); no root: the row adds nothing.
+      const double disc = p.b * p.b * dy * dy - p.a * (cy - kTwiceCut);
+      if (!(disc >= 0)) continue;
+      const double root = std::sqrt(disc);
+      const double i_lo = (p.mx + (-p.b * dy - root) / p.a - g.origin_x) / resolution - 0.5;
+      const double i_hi = (p.mx + (-p.b * dy + root) / p.a - g.origin_x) / resolution - 0.5;
+      const int lo = static_cast<int>(std::clamp(std::floor(i_lo) - 1, 0.0, double(g.cols)));
+      const int hi = static_cast<int>(std::clamp(std::ceil(i_hi) + 2, 0.0, double(g.cols)));
+      for (int i = lo; i < hi; ++i) {
         const double d = g.origin_x + (i + 0.5) * resolution - p.mx;
         ex[i] = -0.5 * ((p.a * d + by) * d + cy);
       }
-      for (int i = 0; i < g.cols; ++i) row[i] += p.coef * std::exp(ex[i]);
+      for (int i = lo; i < hi; ++i) row[i] += p.coef * std::exp(ex[i]);
     }
   }
   g.peak = *std::max_element(g.values.begin(), g.values.end());

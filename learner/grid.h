@@ -41,15 +41,20 @@ Box grid_box(const Costmap& cm);
 
 // The grid of cm at the given resolution. An empty costmap gives a grid of 0 x 0 cells.
 // Error(InvalidArgument) for a resolution that is not positive or that would make more
-// than kMaxGridCells cells.
-Grid make_grid(const Costmap& cm, double resolution = kDefaultResolution);
+// than kMaxGridCells cells. negligible: a component adds nothing to the cells where its
+// density is below this fraction of its own peak; 0 (the default, the thesis model's
+// grids): only where exp() underflows to exactly 0, so the grid is the full sum bit for
+// bit. The arrangement model's grids, many tight components over the whole table, use
+// kArrangementNegligible.
+inline constexpr double kArrangementNegligible = 1e-12;
+Grid make_grid(const Costmap& cm, double resolution = kDefaultResolution, double negligible = 0.0);
 
 // The grid of the components on a given geometry (cells of side resolution from the
 // corner (origin_x, origin_y)), scaled so that its maximum is 1: what make_grid computes
 // once it has chosen the box. For callers that hold a grid's geometry but not its values
 // (the Prolog costmap_value/4 recovers the scale this way).
 Grid make_grid_at(const std::vector<Component>& components, double origin_x, double origin_y,
-                  double resolution, int cols, int rows);
+                  double resolution, int cols, int rows, double negligible = 0.0);
 
 // The grid's value at (x, y): the scaled mixture density, with the same scaling as `grid`
 // (density / grid.peak), for planners that validate a pose. Between cell centres the

@@ -380,7 +380,7 @@ foreign_t pl_placement_costmap(term_t a0, int, control_t ctx) {
           learner::Costmap tmp;
           tmp.components = am.components;
           tmp.surface_box = ae.surface_box(key);
-          learner::Grid g = learner::make_grid(tmp, o.resolution);
+          learner::Grid g = learner::make_grid(tmp, o.resolution, learner::kArrangementNegligible);
           learner::mask_grid(g, am.components, am.footprint, am.keepout);
           if (!check(put_grid(grid, g))) return false;
         } else {

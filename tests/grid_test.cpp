@@ -156,3 +156,51 @@ TEST_CASE("costmap_value: the density ratio with the grid's scale, or the mixtur
   const double mid = 0.5 * pdf(0.05, 0, pair[0]) + 0.5 * pdf(0.05, 0, pair[1]);
   CHECK(mixture_peak(pair) == Approx(mid).epsilon(1e-9));
 }
+
+// make_grid_at leaves out the cells where a component's exponent is below -746; there
+// the hand-written density underflows to exactly 0 too, so every cell must still match
+// it, with tight components far apart over a large grid (most cells left out) and a
+// tilted one.
+TEST_CASE("tight components over a large grid: every cell equals the hand density") {
+  const std::vector<Component> cs = {comp(0, 0.5, 0.3, 0.4, 0.0001, 0, 0.0001),
+                                     comp(1, 0.3, 1.6, 1.7, 0.0004, 0.00015, 0.0002),
+                                     comp(2, 0.2, 1.0, 0.2, 0.00005, -0.00002, 0.0003)};
+  const double res = 0.01;
+  const Grid g = make_grid_at(cs, 0.0, 0.0, res, 200, 200);
+  std::vector<double> raw(static_cast<size_t>(g.cols) * g.rows);
+  double peak = 0;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const double x = (c + 0.5) * res, y = (r + 0.5) * res;
+      double v = 0;
+      for (const auto& k : cs) v += k.weight * pdf(x, y, k);
+      raw[static_cast<size_t>(r) * g.cols + c] = v;
+      peak = std::max(peak, v);
+    }
+  REQUIRE(g.peak == Approx(peak).epsilon(1e-12));
+  int zero = 0, mismatched = 0;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const double want = raw[static_cast<size_t>(r) * g.cols + c] / peak;
+      const double got = g.at(r, c);
+      zero += want == 0;
+      if (!(std::abs(got - want) <= 1e-12 * std::max(want, 1e-300))) ++mismatched;
+    }
+  CHECK(mismatched == 0);
+  CHECK(zero > 1000);  // the case does exercise cells that underflow
+
+  // With a negligible fraction, a cell differs from the full sum by less than that
+  // fraction of the components' peak densities together (relative to the grid's peak).
+  const Grid t = make_grid_at(cs, 0.0, 0.0, res, 200, 200, 1e-12);
+  double peaks = 0;
+  for (const auto& k : cs) peaks += k.weight * pdf(k.mean.x(), k.mean.y(), k);
+  int off = 0, cut = 0;
+  for (int r = 0; r < t.rows; ++r)
+    for (int c = 0; c < t.cols; ++c) {
+      const double want = raw[static_cast<size_t>(r) * t.cols + c] / peak;
+      off += !(std::abs(t.at(r, c) - want) <= 1e-12 * peaks / peak);
+      cut += t.at(r, c) == 0 && want > 0;
+    }
+  CHECK(off == 0);
+  CHECK(cut > 1000);  // and it does leave cells out
+}
