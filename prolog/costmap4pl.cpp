@@ -389,9 +389,18 @@ foreign_t pl_placement_costmap(term_t a0, int, control_t ctx) {
         }
         if (!check(put_keepout(ko, am))) return false;
         if (o.ignored) {
+          // As the caller named them (bowl, not BowlLarge), matched by position.
+          std::vector<learner::PlacedPose> ign;
+          std::vector<bool> used(placed.size(), false);
+          for (const auto& g : am.ignored)
+            for (size_t i = 0; i < placed.size(); ++i)
+              if (!used[i] && placed[i].x == g.x && placed[i].y == g.y) {
+                used[i] = true;
+                ign.push_back(placed[i]);
+                break;
+              }
           term_t ig = PL_new_term_ref();
-          if (!check(put_placed_list(ig, am.ignored)) || !check(PL_unify(o.ignored, ig)))
-            return false;
+          if (!check(put_placed_list(ig, ign)) || !check(PL_unify(o.ignored, ig))) return false;
         }
         static const functor_t f_costmap3 = functor("costmap", 3);
         if (!check(PL_cons_functor(out, f_costmap3, comps, grid, ko))) return false;

@@ -79,7 +79,7 @@ test(samples_avoid_the_bowl) :-
 
 test(ignored_far_object) :-
     placement_costmap(spoon, [grid(false), placed([placed(bowl, 100, 100)]), ignored(L)], M),
-    assertion(L = [placed(_, 100.0, 100.0)]),
+    assertion(L == [placed(bowl, 100.0, 100.0)]),   % as the caller named it
     placement_costmap(spoon, [grid(false)], M0),
     costmap_components(M, C), costmap_components(M0, C0),
     assertion(C == C0).
