@@ -14,8 +14,17 @@ namespace placekb::db {
 
 // The VR types a name stands for: {name} when it is a stored VR type (placements.type,
 // entities.class or models.type, compared exactly), else the alias's types (alias
-// compared case-insensitively) in name order; empty when the name is unknown.
+// compared case-insensitively) together with the stored types that have the name as one
+// of their words (type_has_word: spoon stands for a kitchen's Spoon, TeaSpoon or
+// SpoonSoup without an alias), in name order; empty when the name is unknown.
 std::vector<std::string> resolve_type(const Store& store, std::string_view name);
+
+// Whether word (compared case-insensitively) is one of the words of type: its local
+// name split at case changes (SpoonSoup: spoon, soup; GlassRound; TeaSpoon), digits,
+// '_', '-', '.' and spaces; a type written in one case (SPOON, spoon) is one word. The
+// rule by which CRAM names, placement classes and default footprints reach types that
+// no table names.
+bool type_has_word(std::string_view type, std::string_view word);
 
 // Adds ALIAS -> TYPE (idempotent). Error(InvalidArgument) for an empty alias or type.
 void add_alias(const Store& store, std::string_view alias, std::string_view type);

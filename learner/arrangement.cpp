@@ -3,6 +3,8 @@
 // model; learner/arrangement_store.cpp keeps it in the store.
 #include "learner/arrangement.h"
 
+#include "db/aliases.h"
+
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
@@ -791,8 +793,22 @@ double facing_from_box(const Box& b, const Eigen::Vector2d& p) {
 }
 
 std::string class_of(const ClassTable& t, const std::string& type) {
-  auto it = t.find(type);
-  return it == t.end() ? "other" : it->second;
+  if (auto it = t.find(type); it != t.end()) return it->second;
+  // A type no table names (another kitchen's Bowl, TeaSpoon, Mug) by the words of its
+  // name, so that seats are learned from its dishes and cutlery without a table row.
+  static const std::pair<const char*, std::vector<const char*>> kWords[] = {
+      {"dish", {"bowl", "plate", "dish", "saucer"}},
+      {"cutlery",
+       {"spoon", "teaspoon", "tablespoon", "fork", "knife", "cutlery", "chopstick", "chopsticks"}},
+      {"drink", {"cup", "mug", "glass", "beaker", "tumbler", "teacup"}},
+      {"shared", {"milk",  "juice",  "cereal",  "cereals", "muesli", "cornflakes", "bottle",
+                  "jar",   "carton", "sugar",   "salt",    "pepper", "butter",     "jam",
+                  "honey", "bread",  "nutella", "nougat",  "teapot", "pitcher",    "jug"}},
+  };
+  for (const auto& [cls, words] : kWords)
+    for (const char* w : words)
+      if (db::type_has_word(type, w)) return cls;
+  return "other";
 }
 
 const RelModel* Arrangement::model(const std::string& type) const {

@@ -1,5 +1,7 @@
 #include "learner/footprint.h"
 
+#include "db/aliases.h"
+
 #include <fmt/format.h>
 
 #include <Eigen/Core>
@@ -132,6 +134,18 @@ FootprintTable read_footprints(const std::string& path, FootprintTable base) {
 
 Footprint footprint_of(const FootprintTable& t, const std::string& type) {
   if (auto it = t.find(type); it != t.end()) return it->second;
+  // A type without a row (another kitchen's names) by the words of its name, with the
+  // sizes of the built-in table's types of that kind; then the table's fallback.
+  using S = Footprint::Shape;
+  static const std::pair<const char*, Footprint> kWords[] = {
+      {"bowl", {S::Circle, 0.16, 0.16}},   {"plate", {S::Circle, 0.26, 0.26}},
+      {"saucer", {S::Circle, 0.15, 0.15}}, {"teaspoon", {S::Box, 0.13, 0.03}},
+      {"spoon", {S::Box, 0.17, 0.04}},     {"fork", {S::Box, 0.19, 0.03}},
+      {"knife", {S::Box, 0.22, 0.025}},    {"cup", {S::Circle, 0.09, 0.09}},
+      {"mug", {S::Circle, 0.09, 0.09}},    {"glass", {S::Circle, 0.08, 0.08}},
+  };
+  for (const auto& [w, f] : kWords)
+    if (db::type_has_word(type, w)) return f;
   if (auto it = t.find("*"); it != t.end()) return it->second;
   return {};
 }

@@ -113,7 +113,9 @@ Conventions:
     placement_component/7, placement_relation/5, symbolic_location/3,
     placement_costmap/3) resolve CRAM aliases through the
     store's alias table (`bowl`, `BOWL` -> 'BowlLarge'; `placekb alias list`), as
-    CRAM's costmap client expects. The *KnowRob* predicates (ep_inst/1 ... actor_traj/6:
+    CRAM's costmap client expects, and also to the stored types that have the name as
+    one of their words (`spoon` -> a kitchen's 'Spoon', 'TeaSpoon'; words split at case
+    changes, digits and separators), so that another kitchen's names need no alias. The *KnowRob* predicates (ep_inst/1 ... actor_traj/6:
     event_type/2, obj_type/2, acted_on/2, ...) keep KnowRob's naming (above) and match the
     logged class names only, so `obj_type(O, bowl)` finds nothing while
     `placement(_, _, bowl, _, _, _)` finds the BowlLarge placements: that is expected.

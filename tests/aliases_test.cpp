@@ -60,8 +60,10 @@ TEST_CASE("an exact stored VR type wins over an alias of that spelling") {
   CHECK(resolve_type(s, "Cup") == V{"Cup", "GlassRound", "GlassTall"});
   s.exec("INSERT INTO episodes(id, name, source_files, content_hash) VALUES (1, 'e', '[]', 'h')");
   s.exec("INSERT INTO entities(episode_id, name, class) VALUES (1, 'Bowl_1', 'Bowl')");
-  CHECK(resolve_type(s, "Bowl") == V{"Bowl"});       // the OWL logs' class
-  CHECK(resolve_type(s, "bowl") == V{"BowlLarge"});  // exact match is case-sensitive
+  CHECK(resolve_type(s, "Bowl") == V{"Bowl"});  // the OWL logs' class
+  // Exact match is case-sensitive; bowl is the BOWL alias plus the stored types that have
+  // bowl as a word (issue 12: another kitchen's names need no alias).
+  CHECK(resolve_type(s, "bowl") == V{"Bowl", "BowlLarge"});
   s.exec(
       "INSERT INTO placements(source, kitchen, human, context, table_name, type, complete) "
       "VALUES ('x.csv', 'K', 'H', 'C', 'T', 'Cup', 0)");
@@ -70,5 +72,39 @@ TEST_CASE("an exact stored VR type wins over an alias of that spelling") {
       "INSERT INTO models(kitchen, human, context, table_name, type, role, criterion, n, k, "
       "fingerprint) VALUES ('K','H','C','T','Spoon','destination','bic',10,1,'f')");
   CHECK(resolve_type(s, "Spoon") == V{"Spoon"});
-  CHECK(resolve_type(s, "spoon") == V{"SpoonDessert", "SpoonSoup"});
+  CHECK(resolve_type(s, "spoon") == V{"Spoon", "SpoonDessert", "SpoonSoup"});
+}
+
+TEST_CASE("type words: case changes, digits and separators split a type's name") {
+  CHECK(type_has_word("SpoonSoup", "spoon"));
+  CHECK(type_has_word("SpoonSoup", "SOUP"));
+  CHECK(type_has_word("TeaSpoon", "spoon"));
+  CHECK(type_has_word("SPOON", "spoon"));  // one case: one word
+  CHECK(type_has_word("spoon", "Spoon"));
+  CHECK(type_has_word("PlateClassic28", "plate"));
+  CHECK(type_has_word("knowrob:Bowl", "bowl"));
+  CHECK(type_has_word("http://knowrob.org/kb/knowrob.owl#CupLarge", "cup"));
+  CHECK(type_has_word("milk_carton", "carton"));
+  CHECK(type_has_word("HTMLBowl", "bowl"));
+  CHECK_FALSE(type_has_word("Spoons", "spoon"));
+  CHECK_FALSE(type_has_word("Cupboard", "cup"));  // one word
+  CHECK_FALSE(type_has_word("BaerenMarkeFrischeAlpenmilch38", "milk"));
+  CHECK_FALSE(type_has_word("Bowl", ""));
+}
+
+TEST_CASE("a CRAM name also stands for the stored types that have it as a word") {
+  test::TempDir dir("aliases");
+  auto s = db::Store::open(dir.file("a.db"));
+  // Another kitchen's names, stored as placements of a CSV import.
+  for (const char* t : {"Spoon", "TeaSpoon", "Mug"}) {
+    s.prepare(
+         "INSERT INTO placements(source, kitchen, human, context, table_name, type, complete)"
+         " VALUES ('k.csv', 'K', 'H', 'C', 'T', ?, 0)")
+        .bind_all(t)
+        .run();
+  }
+  CHECK(resolve_type(s, "spoon") == V{"Spoon", "SpoonDessert", "SpoonSoup", "TeaSpoon"});
+  CHECK(resolve_type(s, "mug") == V{"Mug"});
+  CHECK(resolve_type(s, "Spoon") == V{"Spoon"});  // a stored type exactly
+  CHECK(resolve_type(s, "bowl") == V{"BowlLarge"});
 }

@@ -286,3 +286,23 @@ TEST_CASE("arrangement in the store: saved and read back") {
         Approx(lr::arrangement_log_density(a, "Cup", p)));
   CHECK(lr::arrangement_keys(store).size() == 1);
 }
+
+TEST_CASE("placement classes and footprints of types no table names, by their words") {
+  const lr::ClassTable none;
+  CHECK(lr::class_of(none, "Bowl") == "dish");
+  CHECK(lr::class_of(none, "knowrob:DinnerPlate") == "dish");
+  CHECK(lr::class_of(none, "TeaSpoon") == "cutlery");
+  CHECK(lr::class_of(none, "KnifeSteak") == "cutlery");
+  CHECK(lr::class_of(none, "Mug") == "drink");
+  CHECK(lr::class_of(none, "MilkCarton") == "shared");
+  CHECK(lr::class_of(none, "Tray") == "other");
+  CHECK(lr::class_of({{"Bowl", "shared"}}, "Bowl") == "shared");  // a table row wins
+  const lr::FootprintTable fallback{{"*", {lr::Footprint::Shape::Circle, 0.10, 0.10}}};
+  const auto mug = lr::footprint_of(fallback, "Mug");
+  CHECK(mug.shape == lr::Footprint::Shape::Circle);
+  CHECK(mug.length == 0.09);
+  const auto fork = lr::footprint_of(fallback, "ForkDessert");
+  CHECK(fork.shape == lr::Footprint::Shape::Box);
+  CHECK(fork.length == 0.19);
+  CHECK(lr::footprint_of(fallback, "Tray").length == 0.10);  // the table's fallback
+}

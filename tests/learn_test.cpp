@@ -4,6 +4,11 @@
 #include <map>
 #include <set>
 
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "learner/arrangement.h"
 #include "reasoner/csv.h"
 #include "tests/sklearn_ref.h"
 
@@ -241,4 +246,57 @@ TEST_CASE("learn: synthetic seats, surface frame, bad options") {
   bad = {};
   bad.max_components = 0;
   CHECK_THROWS_AS(learn(s, bad), Error);
+}
+
+// Another kitchen's names: the thesis CSV with its VR types renamed to names that no
+// table of placekb knows (Bowl, Spoon, Mug, ...) must teach the same seats, since the
+// placement classes come from the words of the names. The expectation is the original
+// names' own arrangement, fitted on the same rows.
+TEST_CASE("renamed types teach the same seats as the thesis names") {
+  auto csv = test::shared_file("thesis_placements.csv");
+  if (!csv) {
+    WARN("SKIPPED: ../shared/data/thesis_placements.csv is absent");
+    return;
+  }
+  test::TempDir dir("learn");
+  std::ifstream in(*csv);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string renamed = text.str();
+  for (const auto& [from, to] :
+       std::vector<std::pair<std::string, std::string>>{{"BowlLarge", "Bowl"},
+                                                        {"SpoonSoup", "Spoon"},
+                                                        {"SpoonDessert", "DessertSpoon"},
+                                                        {"KnifeTable", "Knife"},
+                                                        {"ForkTable", "Fork"},
+                                                        {"PlateClassic28", "DinnerPlate"},
+                                                        {"GlassRound", "Glass"},
+                                                        {"GlassTall", "TallGlass"},
+                                                        {"Cup", "Mug"}})
+    renamed = std::regex_replace(renamed, std::regex("\\b" + from + "\\b"), to);
+  const std::string other = dir.file("other_kitchen.csv");
+  std::ofstream(other) << renamed;
+
+  auto a = db::Store::open(dir.file("a.db"));
+  auto b = db::Store::open(dir.file("b.db"));
+  reasoner::import_csv(a, csv->string());
+  reasoner::import_csv(b, other);
+  learn(a);
+  learn(b);
+  const auto sa = load_arrangement(a, kThesisKey), sb = load_arrangement(b, kThesisKey);
+  REQUIRE(sa);
+  REQUIRE(sb);
+  REQUIRE(sa->seats.size() == sb->seats.size());
+  for (size_t i = 0; i < sa->seats.size(); ++i) {
+    CHECK(sb->seats[i].x == Approx(sa->seats[i].x).margin(1e-9));
+    CHECK(sb->seats[i].y == Approx(sa->seats[i].y).margin(1e-9));
+    CHECK(sb->seats[i].facing == Approx(sa->seats[i].facing).margin(1e-9));
+  }
+  CHECK(sb->model("Spoon"));
+  CHECK(sb->model("Mug"));
+  // The CRAM names reach the renamed types without an alias.
+  ArrangementEngine ea(a), eb(b);
+  CHECK(eb.resolve(*eb.arrangement(kThesisKey), "spoon") == "Spoon");
+  CHECK(eb.resolve(*eb.arrangement(kThesisKey), "bowl") == "Bowl");
+  CHECK(ea.resolve(*ea.arrangement(kThesisKey), "spoon") == "SpoonSoup");
 }
