@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "base/error.h"
+#include "db/surfaces.h"
 #include "generator/generator.h"
 #include "ingest/ingest.h"
 #include "learner/evaluate.h"
@@ -111,6 +112,7 @@ TEST_CASE("learned BowlLarge destination means lie within 5 cm of the generated 
 TEST_CASE("held-out fit beats the uniform table on generated data, not on random seats") {
   lr::EvalOptions o;
   o.simulate = false;
+  o.arrangement = false;  // the thesis model's property; the arrangement's is checked on the CSV
 
   auto* g = &structured();
   const auto r = lr::evaluate(g->store, o);
@@ -279,6 +281,7 @@ TEST_CASE("held-out fit on the thesis CSV uses K folds by rows") {
   placekb::reasoner::import_csv(store, csv->string());
   lr::EvalOptions o;
   o.simulate = false;
+  o.arrangement = false;  // the thesis model's folds; the arrangement's case is below
   o.folds = 5;
   const auto r = lr::evaluate(store, o);
   REQUIRE(r.fit);
@@ -290,6 +293,38 @@ TEST_CASE("held-out fit on the thesis CSV uses K folds by rows") {
   CHECK(r.fit->box_source.at("IslandArea") == "placements");
   INFO("median " << r.fit->overall.silhouette_median << " against " << r.fit->overall.uniform);
   CHECK(r.fit->overall.silhouette_median > r.fit->overall.uniform + 1.0);
+}
+
+// Issue 12's held-out targets for the arrangement model, measured as the issue measures
+// them: 10 folds by rows, the table set to IslandArea's extent (so the uniform baseline
+// is the table's): 1.5 nats over uniform, above the thesis model's mean and median, and
+// every type with at least 20 rows above uniform in the mean.
+TEST_CASE("arrangement model on the thesis CSV: the held-out targets of issue 12") {
+  auto csv = placekb::test::shared_file("thesis_placements.csv");
+  if (!csv) return;
+  placekb::test::TempDir dir("evaluate_arr");
+  auto store = Store::open(dir.file("store.db"));
+  placekb::reasoner::import_csv(store, csv->string());
+  placekb::db::set_surface(store, "KITCHEN", "IslandArea", -0.9175, 1.7925, 0, 0, 0.805, 2.455,
+                           0.05);
+  lr::EvalOptions o;
+  o.simulate = false;
+  o.folds = 10;
+  const auto r = lr::evaluate(store, o);
+  REQUIRE(r.fit);
+  CHECK(r.fit->box_source.at("IslandArea") == "surfaces");
+  const auto& all = r.fit->overall;
+  INFO("arrangement mean " << all.arrangement << " median " << all.arrangement_median
+                           << ", thesis mean " << all.silhouette << " median "
+                           << all.silhouette_median << ", uniform " << all.uniform);
+  CHECK(all.arrangement > all.uniform + 1.5);
+  CHECK(all.arrangement > all.silhouette);
+  CHECK(all.arrangement_median > all.silhouette_median);
+  for (const auto& [type, t] : r.fit->types) {
+    if (t.scored < 20) continue;
+    INFO(type);
+    CHECK(t.arrangement > t.uniform);
+  }
 }
 
 // evaluate's planner (learner::plan_table_default: the default model, the arrangement
