@@ -29,7 +29,9 @@ if(PLACEKB_WERROR)
   add_compile_options(-Werror)
 endif()
 if(PLACEKB_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -O1 after the Debug build's -O0: Eigen at -O0 made the arrangement fits in the test
+  # suite 50x slower than optimised code, minutes per test under ASan.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -O1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

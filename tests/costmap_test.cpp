@@ -409,7 +409,9 @@ std::optional<Thesis> thesis() {
   if (!csv) return std::nullopt;
   Thesis t;
   reasoner::import_csv(t.store, csv->string());
-  learn(t.store, LearnOptions{});
+  LearnOptions lo;
+  lo.arrangement = false;  // these are the thesis model's scenarios (SPEC §5)
+  learn(t.store, lo);
   t.key = resolve_key(t.store, {});
   t.spoon = *load_model(t.store, t.key, "SpoonSoup", Role::Destination);
   t.bowl = *load_model(t.store, t.key, "BowlLarge", Role::Destination);
