@@ -31,7 +31,11 @@ endif()
 if(PLACEKB_SANITIZE)
   # -O1 after the Debug build's -O0: Eigen at -O0 made the arrangement fits in the test
   # suite 50x slower than optimised code, minutes per test under ASan.
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -O1)
+  # GCC 12's -Wmaybe-uninitialized misfires on std::function inside std::regex when
+  # optimising sanitised code (GCC documents false positives under -fsanitize); the
+  # warning stays on in every other build.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -O1
+                      -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
