@@ -238,6 +238,15 @@ void arrow(cairo_t* cr, double x0, double y0, double yaw, double len) {
   cairo().cairo_stroke(cr);
 }
 
+// A legend entry's colour: a ring left of the text line at baseline ly.
+void legend_swatch(cairo_t* cr, double lx, double ly, Rgb colour) {
+  set(cr, colour);
+  cairo().cairo_set_line_width(cr, 2);
+  cairo().cairo_new_path(cr);
+  cairo().cairo_arc(cr, lx + 7, ly - 4, 6, 0, 2 * std::numbers::pi);
+  cairo().cairo_stroke(cr);
+}
+
 // The map area's light background.
 void draw_map_area(cairo_t* cr, const Layout& l) {
   cairo().cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
@@ -341,11 +350,7 @@ void draw(cairo_t* cr, const Costmap& cm, const Grid& g, const RenderOptions& o,
     ly += 18;
   }
   for (const auto& c : cm.components) {
-    set(cr, palette(c.index));
-    cairo().cairo_set_line_width(cr, 2);
-    cairo().cairo_new_path(cr);
-    cairo().cairo_arc(cr, lx + 7, ly - 4, 6, 0, 2 * std::numbers::pi);
-    cairo().cairo_stroke(cr);
+    legend_swatch(cr, lx, ly, palette(c.index));
     cairo().cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, lx + 20, ly,
          fmt::format("#{}  w {:.3f}  ({:.3f}, {:.3f})  yaw {:.2f}", c.index, c.weight, c.mean.x(),
@@ -472,11 +477,7 @@ void draw_seats(cairo_t* cr, const SeatPicture& pic, const Layout& l) {
   }
   ly += 10;
   for (size_t t = 0; t < pic.types.size(); ++t) {
-    set(cr, palette(static_cast<int>(t)));
-    cairo().cairo_set_line_width(cr, 2);
-    cairo().cairo_new_path(cr);
-    cairo().cairo_arc(cr, lx + 7, ly - 4, 6, 0, 2 * std::numbers::pi);
-    cairo().cairo_stroke(cr);
+    legend_swatch(cr, lx, ly, palette(static_cast<int>(t)));
     cairo().cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, lx + 20, ly,
          fmt::format("{} ({} components)", pic.types[t].type, pic.types[t].components.size()), 10);
