@@ -1,12 +1,14 @@
-// `placekb sample TYPE [--placed TYPE:X,Y[,YAW]]... [-n N] [--seed S] [--storage]
-//  [--model thesis|arrangement] [--kitchen..--table..] [--weights learned|uniform] [--json]`:
-// N seeded poses from the costmap of TYPE: a comment line "# type: cup -> GlassRound ..."
-// naming the VR type used, then one "x y yaw" line each. With the arrangement model (the
-// default once learned) every pose avoids the placed objects' footprints
+// `placekb sample TYPE [--placed TYPE:X,Y[,YAW]]... [-n N] [--seed S] [--spread F]
+//  [--storage] [--model thesis|arrangement] [--kitchen..--table..]
+//  [--weights learned|uniform] [--json]`:
+// N seeded poses from the costmap of TYPE (SPEC §5: component by weight, its normal and
+// von Mises, deviations scaled by --spread): a comment line "# type: cup -> GlassRound
+// ..." naming the VR type used, then one "x y yaw" line each. With the arrangement model
+// (the default once learned) every pose avoids the placed objects' footprints
 // (learner::sample_avoiding; a pose that finds no room after its tries ends the list). An
 // empty costmap prints no poses and says so on stderr (exit 0: the query succeeded,
 // nothing is left). --json: {"type", "requested", "candidates", "key", "role", "model",
-// "poses": [{"x","y","yaw"}...]}.
+// "spread", "poses": [{"x","y","yaw"}...]}.
 #include <fmt/format.h>
 
 #include <memory>
@@ -29,6 +31,7 @@ struct Options {
   cli::KeyOptions key;
   int64_t n = 10;
   uint64_t seed = 0;
+  double spread = 1.0;
   std::string weights = "learned";
   bool json = false;
   cli::ModelOption model;
@@ -43,6 +46,11 @@ const cli::Registrar reg{
           ->check(cli::int_range<int64_t>(0, cli::kMaxSamplesLimit));
       sub.add_option("--seed", o->seed, "Random seed (same seed, same poses)")
           ->check(cli::seed_range());
+      sub.add_option("--spread", o->spread,
+                     "Scale every component's standard deviations (and its yaw's) by F in "
+                     "(0, 1]; components are still chosen by weight (default 1: the costmap's "
+                     "own density)")
+          ->check(cli::spread_range());
       sub.add_option("--weights", o->weights, "learned (renormalised) or uniform")
           ->check(CLI::IsMember({"learned", "uniform"}));
       sub.add_flag("--json", o->json, "JSON output");
@@ -67,7 +75,8 @@ const cli::Registrar reg{
           resolution = {o->type, am.type, {am.type}};
           learner::Sampler smp(o->seed);
           for (int64_t i = 0; i < o->n && !am.components.empty(); ++i) {
-            auto p = learner::sample_avoiding(am.components, am.footprint, am.keepout, smp);
+            auto p =
+                learner::sample_avoiding(am.components, am.footprint, am.keepout, smp, o->spread);
             if (!p) {
               fmt::print(stderr, "no pose for {} avoids the placed objects after {} tries\n",
                          am.type, learner::kMaxTries);
@@ -85,13 +94,14 @@ const cli::Registrar reg{
           if (cm.components.empty())
             fmt::print(stderr, "empty costmap for {}: no component is left\n", cm.type);
           else
-            poses = learner::sample_poses(cm.components, static_cast<size_t>(o->n), o->seed);
+            poses =
+                learner::sample_poses(cm.components, static_cast<size_t>(o->n), o->seed, o->spread);
         }
         if (o->json) {
           std::string out = fmt::format(
-              R"({{"type":{},{},"key":{},"role":"{}","model":"{}","poses":[)",
+              R"({{"type":{},{},"key":{},"role":"{}","model":"{}","spread":{},"poses":[)",
               cli::json_string(resolution.type), cli::json_resolution(resolution),
-              cli::json_key(key), learner::role_name(role), model);
+              cli::json_key(key), learner::role_name(role), model, o->spread);
           for (size_t i = 0; i < poses.size(); ++i)
             out += fmt::format(R"({}{{"x":{},"y":{},"yaw":{}}})", i ? "," : "", poses[i].x,
                                poses[i].y, poses[i].yaw);

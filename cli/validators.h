@@ -83,6 +83,18 @@ inline CLI::Validator positive_number() {
   return finite_number(true, false);
 }
 
+// A sampling spread (SPEC §5): a number in (0, 1].
+inline CLI::Validator spread_range() {
+  return CLI::Validator(
+      [](std::string& in) -> std::string {
+        double v = 0;
+        if (!detail::parse_finite(in, v) || !(v > 0 && v <= 1))
+          return fmt::format("{} is not a number in (0, 1]", in);
+        return {};
+      },
+      "NUMBER in (0, 1]");
+}
+
 // The bounds the subcommands share (learn, evaluate, costmap, sample).
 inline constexpr int kMaxComponentsLimit = 1000;
 inline constexpr int64_t kMaxSamplesLimit = 10'000'000;

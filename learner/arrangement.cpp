@@ -1,5 +1,5 @@
-// The arrangement model: fitting (seats, pooled relative mixtures, offsets), its density,
-// the conditional costmap and keep-out sampling. learner/arrangement.h describes the
+// The arrangement model: fitting (seats, pooled relative mixtures, offsets), its density
+// and the conditional costmap (keep-out sampling: learner/keepout.cpp). learner/arrangement.h describes the
 // model; learner/arrangement_store.cpp keeps it in the store.
 #include "learner/arrangement.h"
 
@@ -1117,14 +1117,6 @@ double arrangement_log_density(const Arrangement& a, const std::string& type,
 
 // ---- the conditional query ----------------------------------------------------------------
 
-bool overlaps_keepout(const Footprint& f, const Pose& p, const std::vector<Keepout>& ko) {
-  for (const auto& k : ko) {
-    const Footprint other = k.yaw ? k.footprint : without_yaw(k.footprint);
-    if (footprints_overlap(f, p, other, {k.x, k.y, k.yaw.value_or(0.0)})) return true;
-  }
-  return false;
-}
-
 ArrangementCostmap arrangement_costmap(const Arrangement& a, const std::string& o,
                                        const std::vector<PlacedPose>& placed,
                                        const FootprintTable& fp) {
@@ -1230,98 +1222,6 @@ ArrangementCostmap arrangement_costmap(const Arrangement& a, const std::string& 
   if (sum > 0)
     for (auto& c : cm.components) c.weight /= sum;
   return cm;
-}
-
-std::vector<Component> sharpened(const std::vector<Component>& components) {
-  if (components.empty()) return {};
-  const double b = kSharpen;
-  std::vector<Component> sharp = components;
-  std::vector<double> lw;
-  for (const auto& c : components) {
-    const double det = c.cov.determinant();
-    lw.push_back(c.weight > 0 && det > 0 ? b * std::log(c.weight) + 0.5 * (1 - b) * std::log(det)
-                                         : -kInf);
-  }
-  const double mx = *std::max_element(lw.begin(), lw.end());
-  if (!std::isfinite(mx)) return {};
-  double sum = 0;
-  for (size_t j = 0; j < sharp.size(); ++j) {
-    sharp[j].weight = std::exp(lw[j] - mx);
-    sum += sharp[j].weight;
-    sharp[j].cov = components[j].cov / b;
-    sharp[j].yaw_kappa = components[j].yaw_kappa * b;
-  }
-  for (auto& c : sharp) c.weight /= sum;
-  return sharp;
-}
-
-std::optional<Pose> sample_avoiding_sharpened(const std::vector<Component>& sharp,
-                                              const Footprint& self,
-                                              const std::vector<Keepout>& keepout, Sampler& sampler,
-                                              int* component) {
-  if (sharp.empty()) return std::nullopt;
-  for (int t = 0; t < kMaxTries; ++t) {
-    Pose p = sampler.sample(sharp);
-    if (overlaps_keepout(self, p, keepout)) continue;
-    if (component) {
-      int best = 0;
-      double bv = -kInf;
-      for (size_t j = 0; j < sharp.size(); ++j) {
-        const double v =
-            std::log(sharp[j].weight) + log_gauss(V2(p.x, p.y), sharp[j].mean, sharp[j].cov);
-        if (v > bv) bv = v, best = static_cast<int>(j);
-      }
-      *component = best;
-    }
-    return p;
-  }
-  return std::nullopt;
-}
-
-std::optional<Pose> sample_avoiding(const std::vector<Component>& components, const Footprint& self,
-                                    const std::vector<Keepout>& keepout, Sampler& sampler,
-                                    int* component) {
-  return sample_avoiding_sharpened(sharpened(components), self, keepout, sampler, component);
-}
-
-int dominant_component(const std::vector<Component>& components, const Eigen::Vector2d& p) {
-  int best = -1;
-  double bv = -kInf;
-  for (size_t j = 0; j < components.size(); ++j) {
-    const auto& c = components[j];
-    if (!(c.weight > 0)) continue;
-    const double v = std::log(c.weight) + log_gauss(p, c.mean, c.cov);
-    if (v > bv || best < 0) bv = v, best = static_cast<int>(j);
-  }
-  return best;
-}
-
-bool in_keepout(const std::vector<Component>& components, const Footprint& self,
-                const std::vector<Keepout>& keepout, double x, double y) {
-  if (keepout.empty()) return false;
-  const int j = dominant_component(components, V2(x, y));
-  const bool yawed = j >= 0 && components[static_cast<size_t>(j)].yaw_kappa > 0;
-  const Footprint f = yawed ? self : without_yaw(self);
-  return overlaps_keepout(f, {x, y, yawed ? components[static_cast<size_t>(j)].yaw_mu : 0.0},
-                          keepout);
-}
-
-void mask_grid(Grid& g, const std::vector<Component>& components, const Footprint& self,
-               const std::vector<Keepout>& keepout) {
-  if (keepout.empty()) return;
-  // Only cells near a keep-out object can overlap it: test those.
-  double reach = std::max(self.length, self.width);
-  for (const auto& k : keepout)
-    reach = std::max(reach, std::hypot(k.footprint.length, k.footprint.width));
-  for (int r = 0; r < g.rows; ++r)
-    for (int c = 0; c < g.cols; ++c) {
-      double& v = g.values[static_cast<size_t>(r) * g.cols + c];
-      if (v == 0) continue;
-      const V2 p = g.centre(r, c);
-      bool near = false;
-      for (const auto& k : keepout) near = near || std::hypot(p.x() - k.x, p.y() - k.y) < reach;
-      if (near && in_keepout(components, self, keepout, p.x(), p.y())) v = 0;
-    }
 }
 
 }  // namespace placekb::learner

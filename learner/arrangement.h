@@ -47,6 +47,7 @@
 #include "db/store.h"
 #include "learner/footprint.h"
 #include "learner/grid.h"
+#include "learner/keepout.h"
 #include "learner/model.h"
 #include "learner/sampling.h"
 
@@ -153,13 +154,6 @@ struct PlacedPose {
   std::optional<double> yaw;
 };
 
-struct Keepout {
-  std::string type;
-  double x = 0, y = 0;
-  std::optional<double> yaw;
-  Footprint footprint;  // the type's; a box without yaw counts as its circumscribed circle
-};
-
 struct ArrangementCostmap {
   std::string type;
   std::vector<Component> components;  // map frame, weights sum to 1 (empty: nothing left)
@@ -176,42 +170,6 @@ struct ArrangementCostmap {
 ArrangementCostmap arrangement_costmap(const Arrangement& a, const std::string& o,
                                        const std::vector<PlacedPose>& placed,
                                        const FootprintTable& footprints);
-
-// Whether footprint f at pose p overlaps any keep-out object.
-bool overlaps_keepout(const Footprint& f, const Pose& p, const std::vector<Keepout>& keepout);
-
-// Sampling factor: a draw comes from the costmap density raised to this power (component
-// j chosen by w_j^b det(S_j)^((1-b)/2), position from N(mean, S/b), yaw from
-// vonMises(mu, b kappa)), which puts objects where the demonstrations agree.
-inline constexpr double kSharpen = 4.0;
-inline constexpr int kMaxTries = 200;
-// A sample that overlaps no keep-out object, redrawn at most kMaxTries times; nullopt
-// when every try overlapped or there are no components. `component` (when given) is set
-// to the index in `components` that the pose came from.
-std::optional<Pose> sample_avoiding(const std::vector<Component>& components, const Footprint& self,
-                                    const std::vector<Keepout>& keepout, Sampler& sampler,
-                                    int* component = nullptr);
-
-// The two halves of sample_avoiding, for a caller that samples one costmap many times
-// (the Prolog layer keeps the last sharpened costmap per thread): the components raised
-// to the power kSharpen (empty when none has a positive weight and covariance), and a
-// keep-out sample from such a sharpened list.
-std::vector<Component> sharpened(const std::vector<Component>& components);
-std::optional<Pose> sample_avoiding_sharpened(const std::vector<Component>& sharp,
-                                              const Footprint& self,
-                                              const std::vector<Keepout>& keepout, Sampler& sampler,
-                                              int* component = nullptr);
-
-// The component of highest weighted density at p (-1 for none): whose mean yaw a grid
-// cell or a value lookup uses for the new object's footprint.
-int dominant_component(const std::vector<Component>& components, const Eigen::Vector2d& p);
-// Sets to 0 every cell where the new object (footprint self, at the yaw of the cell's
-// dominant component; a circle where that yaw is uniform) would overlap a keep-out object.
-void mask_grid(Grid& grid, const std::vector<Component>& components, const Footprint& self,
-               const std::vector<Keepout>& keepout);
-// Whether the new object at (x, y) overlaps the keep-out (yaw as for mask_grid).
-bool in_keepout(const std::vector<Component>& components, const Footprint& self,
-                const std::vector<Keepout>& keepout, double x, double y);
 
 // Answers arrangement queries against one store, caching the arrangements, footprints and
 // type resolutions; revalidated through the store's change stamp on every call (like

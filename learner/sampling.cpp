@@ -1,5 +1,7 @@
 #include "learner/sampling.h"
 
+#include <fmt/format.h>
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -55,41 +57,60 @@ double Sampler::von_mises(double mu, double kappa) {
   return wrap_angle(mu + (u3 > 0.5 ? theta : -theta));
 }
 
-Pose Sampler::sample(const std::vector<Component>& components) {
+size_t Sampler::pick(const std::vector<Component>& components) {
   double total = 0;
   for (const auto& c : components) total += std::max(c.weight, 0.0);
   if (components.empty() || !(total > 0))
     throw Error(Error::Kind::InvalidArgument, "cannot sample an empty costmap");
   double u = uniform() * total;
-  const Component* pick = nullptr;
-  for (const auto& c : components) {
-    if (!(c.weight > 0)) continue;
-    pick = &c;
-    u -= c.weight;
+  size_t pick = components.size();
+  for (size_t j = 0; j < components.size(); ++j) {
+    if (!(components[j].weight > 0)) continue;
+    pick = j;
+    u -= components[j].weight;
     if (u < 0) break;
   }
+  return pick;
+}
+
+Pose Sampler::draw(const Component& c, double spread) {
   // Cholesky L with L L^T = cov; a degenerate covariance contributes only its mean.
   Eigen::Matrix2d L = Eigen::Matrix2d::Zero();
-  Eigen::LLT<Eigen::Matrix2d> llt(pick->cov);
-  if (llt.info() == Eigen::Success) L = llt.matrixL();
+  Eigen::LLT<Eigen::Matrix2d> llt(c.cov);
+  if (llt.info() == Eigen::Success) L = spread * llt.matrixL().toDenseMatrix();
   const double z1 = normal(), z2 = normal();
   Pose p;
-  p.x = pick->mean.x() + L(0, 0) * z1;
-  p.y = pick->mean.y() + L(1, 0) * z1 + L(1, 1) * z2;
-  p.yaw = von_mises(pick->yaw_mu, pick->yaw_kappa);
+  p.x = c.mean.x() + L(0, 0) * z1;
+  p.y = c.mean.y() + L(1, 0) * z1 + L(1, 1) * z2;
+  p.yaw = von_mises(c.yaw_mu, c.yaw_kappa / (spread * spread));
   return p;
 }
 
-std::vector<Pose> Sampler::sample(const std::vector<Component>& components, size_t n) {
+Pose Sampler::sample(const std::vector<Component>& components, double spread, size_t* picked) {
+  check_spread(spread);
+  const size_t j = pick(components);
+  if (picked) *picked = j;
+  return draw(components[j], spread);
+}
+
+std::vector<Pose> Sampler::sample(const std::vector<Component>& components, size_t n,
+                                  double spread) {
   std::vector<Pose> out;
   out.reserve(n);
-  for (size_t i = 0; i < n; ++i) out.push_back(sample(components));
+  for (size_t i = 0; i < n; ++i) out.push_back(sample(components, spread));
   return out;
 }
 
-std::vector<Pose> sample_poses(const std::vector<Component>& components, size_t n, uint64_t seed) {
+void check_spread(double spread) {
+  if (!(spread > 0 && spread <= 1))
+    throw Error(Error::Kind::InvalidArgument,
+                fmt::format("spread must be in (0, 1], not {}", spread));
+}
+
+std::vector<Pose> sample_poses(const std::vector<Component>& components, size_t n, uint64_t seed,
+                               double spread) {
   Sampler s(seed);
-  return s.sample(components, n);
+  return s.sample(components, n, spread);
 }
 
 }  // namespace placekb::learner

@@ -2,10 +2,13 @@
 //
 // A sample picks a component by weight, draws its position from the component's 2-D
 // normal (through the Cholesky factor of its covariance) and its yaw from the
-// component's von Mises (Best & Fisher 1979). The random numbers come from
-// std::mt19937_64 through this file's own uniform and normal transforms (the standard
-// library's distributions differ between implementations), so a seed gives the same
-// poses on every platform and build.
+// component's von Mises (Best & Fisher 1979), so that many samples follow the mixture
+// density the costmap describes. A spread F in (0, 1] scales every standard deviation
+// by F (covariance F^2 S, von Mises concentration kappa / F^2) without touching the
+// weights: a planner that wants tighter poses still gets each component in its share. The random
+// numbers come from std::mt19937_64 through this file's own uniform and normal transforms (the
+// standard library's distributions differ between implementations), so a seed gives the same poses
+// on every platform and build.
 #pragma once
 
 #include <cstdint>
@@ -32,9 +35,17 @@ class Sampler {
   double normal();                            // standard normal (polar Box-Muller)
   double von_mises(double mu, double kappa);  // in (-pi, pi]; uniform for kappa ~ 0
 
-  // Error(InvalidArgument) for no components or no positive weight.
-  Pose sample(const std::vector<Component>& components);
-  std::vector<Pose> sample(const std::vector<Component>& components, size_t n);
+  // The index of a component drawn with probability proportional to its weight
+  // (non-positive weights never). Error(InvalidArgument) for no positive weight.
+  size_t pick(const std::vector<Component>& components);
+  // A pose from one component, its deviations scaled by spread (see above).
+  Pose draw(const Component& component, double spread = 1.0);
+  // draw(components[pick(components)], spread); *picked (when given) is that index.
+  // Error(InvalidArgument) for no components or no positive weight, or a spread that
+  // check_spread() rejects.
+  Pose sample(const std::vector<Component>& components, double spread = 1.0,
+              size_t* picked = nullptr);
+  std::vector<Pose> sample(const std::vector<Component>& components, size_t n, double spread = 1.0);
 
  private:
   std::mt19937_64 rng_;
@@ -42,7 +53,11 @@ class Sampler {
   double spare_value_ = 0;
 };
 
+// Error(InvalidArgument) unless 0 < spread <= 1.
+void check_spread(double spread);
+
 // n poses from a fresh Sampler(seed).
-std::vector<Pose> sample_poses(const std::vector<Component>& components, size_t n, uint64_t seed);
+std::vector<Pose> sample_poses(const std::vector<Component>& components, size_t n, uint64_t seed,
+                               double spread = 1.0);
 
 }  // namespace placekb::learner

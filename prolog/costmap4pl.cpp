@@ -1,5 +1,5 @@
-// Placement queries from Prolog (SPEC §6): placement_costmap/3, costmap_sample/2,
-// costmap_samples/3, costmap_value/4, symbolic_location/3, and costmap_seed/1.
+// Placement queries from Prolog (SPEC §6): placement_costmap/3, costmap_sample/2,3,
+// costmap_samples/3,4, costmap_value/4, symbolic_location/3, and costmap_seed/1.
 //
 // Each thread keeps one learner::CostmapEngine on its connection to the current store,
 // so that repeated queries read models, relations and aliases from memory (the engine
@@ -18,10 +18,12 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "learner/arrangement.h"
 #include "learner/costmap.h"
 #include "learner/grid.h"
+#include "learner/keepout.h"
 #include "learner/sampling.h"
 #include "prolog/pl_install.h"
 #include "prolog/pl_support.h"
@@ -450,74 +452,72 @@ foreign_t pl_symbolic_location(term_t a0, int, control_t ctx) {
   });
 }
 
-// The sharpened components of the last arrangement costmap sampled on this thread
-// (learner::sharpened): a planner draws from one costmap many times, and sharpening
-// costs a determinant, two logs and an exponential per component.
-struct SharpCache {
-  std::vector<Component> key, sharp;
-};
-thread_local SharpCache tl_sharp;
-
-bool same_components(const std::vector<Component>& a, const std::vector<Component>& b) {
-  if (a.size() != b.size()) return false;
-  for (size_t i = 0; i < a.size(); ++i) {
-    const Component &x = a[i], &y = b[i];
-    if (x.index != y.index || x.weight != y.weight || x.mean != y.mean || x.cov != y.cov ||
-        x.yaw_mu != y.yaw_mu || x.yaw_kappa != y.yaw_kappa)
-      return false;
-  }
-  return true;
+// The options of costmap_sample/3 and costmap_samples/4: spread(F), 0 < F <= 1.
+double get_spread(term_t list) {
+  static const OptionNames names{"spread"};
+  const OptionValues v = read_options(list, names, true);
+  if (!v.has(0)) return 1.0;
+  const double f = get_number(v[0]);  // type_error(number, F) for a non-number
+  if (!(f > 0 && f <= 1)) throw_domain_error("placekb_spread", v[0], "0 < F =< 1");
+  return f;
 }
 
-const std::vector<Component>& sharpened_cached(const std::vector<Component>& cs) {
-  if (!same_components(tl_sharp.key, cs)) {
-    tl_sharp.sharp = learner::sharpened(cs);
-    tl_sharp.key = cs;
-  }
-  return tl_sharp.sharp;
+// One pose from the thread's sampler; nullopt for an empty costmap or when the keep-out
+// of an arrangement costmap leaves no room after learner::kMaxTries draws.
+std::optional<learner::Pose> sample_one(const std::vector<Component>& cs, bool keepout,
+                                        const learner::Footprint& self,
+                                        const std::vector<learner::Keepout>& ko, double spread) {
+  if (cs.empty()) return std::nullopt;
+  if (keepout) return learner::sample_avoiding(cs, self, ko, tl_sampler, spread);
+  return tl_sampler.sample(cs, spread);
 }
 
-// costmap_sample(+Costmap, -pose(X, Y, Yaw)): one pose from the thread's sampler; fails
-// for an empty costmap.
+// costmap_sample(+Costmap, -Pose) and costmap_sample(+Costmap, +Options, -Pose): one pose
+// from the thread's sampler; fails for an empty costmap or a keep-out without room.
+foreign_t sample(term_t costmap, term_t options, term_t pose) {
+  const auto cs = get_components(costmap);
+  const double spread = options ? get_spread(options) : 1.0;
+  learner::Footprint self;
+  std::vector<learner::Keepout> ko;
+  const bool keepout = !cs.empty() && get_keepout(costmap, self, ko);
+  const auto p = sample_one(cs, keepout, self, ko, spread);
+  return p && unify_pose(pose, *p);
+}
+
 foreign_t pl_costmap_sample(term_t a0, int, control_t ctx) {
-  return guarded(ctx, [&]() -> bool {
-    const auto cs = get_components(a0);
-    if (cs.empty()) return false;
-    learner::Footprint self;
-    std::vector<learner::Keepout> ko;
-    if (get_keepout(a0, self, ko)) {
-      auto p = learner::sample_avoiding_sharpened(sharpened_cached(cs), self, ko, tl_sampler);
-      return p && unify_pose(a0 + 1, *p);
-    }
-    return unify_pose(a0 + 1, tl_sampler.sample(cs));
-  });
+  return guarded(ctx, [&]() -> bool { return sample(a0, 0, a0 + 1); });
 }
 
-// costmap_samples(+Costmap, +N, -Poses): N poses ([] for an empty costmap).
+foreign_t pl_costmap_sample3(term_t a0, int, control_t ctx) {
+  return guarded(ctx, [&]() -> bool { return sample(a0, a0 + 1, a0 + 2); });
+}
+
+// costmap_samples(+Costmap, +N, -Poses) and costmap_samples(+Costmap, +N, +Options,
+// -Poses): N poses ([] for an empty costmap); under a keep-out a pose that finds no room
+// ends the list early.
+foreign_t samples(term_t costmap, term_t count, term_t options, term_t poses) {
+  const auto cs = get_components(costmap);
+  const int64_t n = get_int64(count);
+  if (n < 0) throw_domain_error("not_less_than_zero", count);
+  const double spread = options ? get_spread(options) : 1.0;
+  learner::Footprint self;
+  std::vector<learner::Keepout> ko;
+  const bool keepout = !cs.empty() && get_keepout(costmap, self, ko);
+  term_t list = PL_copy_term_ref(poses), head = PL_new_term_ref();
+  for (int64_t i = 0; i < n; ++i) {
+    const auto p = sample_one(cs, keepout, self, ko, spread);
+    if (!p) break;
+    if (!check(PL_unify_list(list, head, list)) || !unify_pose(head, *p)) return false;
+  }
+  return check(PL_unify_nil(list));
+}
+
 foreign_t pl_costmap_samples(term_t a0, int, control_t ctx) {
-  return guarded(ctx, [&]() -> bool {
-    const auto cs = get_components(a0);
-    const int64_t n = get_int64(a0 + 1);
-    if (n < 0) throw_domain_error("not_less_than_zero", a0 + 1);
-    term_t list = PL_copy_term_ref(a0 + 2), head = PL_new_term_ref();
-    learner::Footprint self;
-    std::vector<learner::Keepout> ko;
-    if (!cs.empty() && get_keepout(a0, self, ko)) {
-      // Each pose avoids the keep-out; a pose that finds no room ends the list early.
-      const auto& sharp = sharpened_cached(cs);
-      for (int64_t i = 0; i < n; ++i) {
-        auto p = learner::sample_avoiding_sharpened(sharp, self, ko, tl_sampler);
-        if (!p) break;
-        if (!check(PL_unify_list(list, head, list)) || !unify_pose(head, *p)) return false;
-      }
-    } else if (!cs.empty()) {
-      for (int64_t i = 0; i < n; ++i) {
-        if (!check(PL_unify_list(list, head, list)) || !unify_pose(head, tl_sampler.sample(cs)))
-          return false;
-      }
-    }
-    return check(PL_unify_nil(list));
-  });
+  return guarded(ctx, [&]() -> bool { return samples(a0, a0 + 1, 0, a0 + 2); });
+}
+
+foreign_t pl_costmap_samples4(term_t a0, int, control_t ctx) {
+  return guarded(ctx, [&]() -> bool { return samples(a0, a0 + 1, a0 + 2, a0 + 3); });
 }
 
 // costmap_seed(+Seed): reseeds this thread's sampler (deterministic samples afterwards).
@@ -598,7 +598,9 @@ void install_costmap() {
       {"placement_costmap", 3, pl_placement_costmap, kDet},
       {"symbolic_location", 3, pl_symbolic_location, kDet},
       {"costmap_sample", 2, pl_costmap_sample, kDet},
+      {"costmap_sample", 3, pl_costmap_sample3, kDet},
       {"costmap_samples", 3, pl_costmap_samples, kDet},
+      {"costmap_samples", 4, pl_costmap_samples4, kDet},
       {"costmap_value", 4, pl_costmap_value, kDet},
       {"costmap_seed", 1, pl_costmap_seed, kDet},
       {"costmap_components", 2, pl_costmap_components, kDet},

@@ -380,7 +380,7 @@ int OptionNames::index(atom_t name) const {
   return -1;
 }
 
-OptionValues read_options(term_t list, const OptionNames& names) {
+OptionValues read_options(term_t list, const OptionNames& names, bool strict) {
   static const functor_t f_eq = functor("=", 2);
   OptionValues out;
   out.values_ = PL_new_term_refs(static_cast<int>(names.size()));
@@ -399,6 +399,7 @@ OptionValues read_options(term_t list, const OptionNames& names) {
       throw_type_error("option", opt);  // instantiation_error when opt is unbound
     }
     const int i = names.index(name);
+    if (i < 0 && strict) throw_domain_error("placekb_option", opt);
     if (i < 0 || out.has(i)) return;
     out.present_ |= uint64_t{1} << i;
     if (!PL_put_term(out.values_ + i, value)) throw Raised{};

@@ -154,7 +154,7 @@ class OptionValues {
   term_t operator[](int i) const { return values_ + i; }
 
  private:
-  friend OptionValues read_options(term_t list, const OptionNames& names);
+  friend OptionValues read_options(term_t list, const OptionNames& names, bool strict);
   term_t values_ = 0;
   uint64_t present_ = 0;
 };
@@ -166,10 +166,12 @@ class OptionValues {
 // components only); this walk does not show in that p50. It reads a list the way
 // library(option) does: elements Name(Value) or Name = Value; the first occurrence of a
 // name wins (so [role(storage)|Options] overrides Options); names not in `names` are
-// ignored. It checks the list's shape only; converting the values is the caller's, in the
-// order it chooses. Errors: those of require_list(), instantiation_error for an unbound
-// element, type_error(option, E) for an element that is no option.
-OptionValues read_options(term_t list, const OptionNames& names);
+// ignored, or with `strict` raise domain_error(placekb_option, E) (for predicates whose
+// options are few and new, where a misspelt one would silently change nothing). It
+// checks the list's shape only; converting the values is the caller's, in the order it
+// chooses. Errors: those of require_list(), instantiation_error for an unbound element,
+// type_error(option, E) for an element that is no option.
+OptionValues read_options(term_t list, const OptionNames& names, bool strict = false);
 
 // ---- unifying results (false on failure to unify) ---------------------------------
 inline bool unify_atom(term_t t, std::string_view s) {

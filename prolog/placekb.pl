@@ -53,7 +53,9 @@
             symbolic_location/3,        % +Type, +Options, -Location
             placement_costmap/3,        % +Type, +Options, -Costmap
             costmap_sample/2,           % +Costmap, -Pose
+            costmap_sample/3,           % +Costmap, +Options, -Pose
             costmap_samples/3,          % +Costmap, +N, -Poses
+            costmap_samples/4,          % +Costmap, +N, +Options, -Poses
             costmap_value/4,            % +Costmap, +X, +Y, -Value
             costmap_seed/1,             % +Seed
             costmap_components/2,       % +Costmap, -Components
@@ -224,12 +226,27 @@ Conventions:
 
 %!  costmap_sample(+Costmap, -Pose) is semidet.
 %
-%   Pose = pose(X, Y, Yaw): one draw (component by weight, 2-D normal, von Mises yaw)
-%   from this thread's sampler (seeded 0 at thread start; see costmap_seed/1). Fails for
-%   an empty costmap. For an arrangement costmap (costmap/3) the draw comes from the
-%   costmap's density raised to the power 4 (covariances / 4, kappa * 4: where the
-%   demonstrations agree), and a pose whose footprint overlaps a placed object is
-%   redrawn, at most 200 times; then it fails.
+%   Pose = pose(X, Y, Yaw): one draw from this thread's sampler (seeded 0 at thread
+%   start; see costmap_seed/1): a component chosen by its weight, the position from its
+%   2-D normal, the yaw from its von Mises. Many samples follow the density the costmap
+%   describes: with nothing masked, each component's share of them is its weight. Fails
+%   for an empty costmap. For an arrangement costmap (costmap/3) a draw whose footprint
+%   overlaps a placed object is rejected as a whole and drawn again, component included,
+%   so the poses follow the density restricted to the free space; after 200 rejected
+%   draws it fails. The same as costmap_sample(Costmap, [], Pose).
+
+%!  costmap_sample(+Costmap, +Options, -Pose) is semidet.
+%
+%   As costmap_sample/2, with Options:
+%
+%     - spread(+F)
+%       0 < F =< 1 (default 1): every component's standard deviations are scaled by F
+%       (covariance times F^2) and its yaw's too (von Mises kappa divided by F^2); the
+%       component is still chosen by its weight. For a planner that wants tighter poses
+%       than the demonstrations show.
+%
+%   Raises type_error(number, F) for a non-number F, domain_error(placekb_spread, F)
+%   for F outside (0, 1], and domain_error(placekb_option, O) for any other option O.
 
 %!  costmap_components(+Costmap, -Components) is det.
 %
@@ -261,7 +278,13 @@ Conventions:
 
 %!  costmap_samples(+Costmap, +N, -Poses) is det.
 %
-%   N poses as costmap_sample/2 draws them; [] for an empty costmap.
+%   N poses as costmap_sample/2 draws them; [] for an empty costmap. Under a keep-out a
+%   pose that finds no room ends the list early.
+
+%!  costmap_samples(+Costmap, +N, +Options, -Poses) is det.
+%
+%   N poses as costmap_sample/3 draws them with Options (spread(F)); otherwise as
+%   costmap_samples/3.
 
 %!  costmap_seed(+Seed) is det.
 %
