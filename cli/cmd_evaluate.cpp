@@ -117,8 +117,8 @@ void print_json(const learner::EvalReport& r) {
   }
   if (r.arrangement) {
     const auto& a = *r.arrangement;
-    out += fmt::format(R"(,"arrangement":{{"learned_seats":{},"target":{},"sims":[)",
-                       a.learned_seats, cli::json_string(a.target));
+    out += fmt::format(R"(,"arrangement":{{"learned_seats":{},"spread":{},"target":{},"sims":[)",
+                       a.learned_seats, a.spread, cli::json_string(a.target));
     for (size_t i = 0; i < a.sims.size(); ++i) {
       const auto& m = a.sims[i];
       out += fmt::format(
@@ -191,9 +191,9 @@ void print_table(const learner::EvalReport& r) {
   if (r.arrangement) {
     const auto& a = *r.arrangement;
     fmt::print(
-        "\n(c) arrangement model (examples/set_table.pl today): {} learned seats; relative-correct "
-        "against {}\n",
-        a.learned_seats, a.target);
+        "\n(c) arrangement model (examples/set_table.pl today, spread {}): {} learned seats; "
+        "relative-correct against {}\n",
+        a.spread, a.learned_seats, a.target);
     fmt::print("{:>5}  {:>15}  {:>8}  {:>12}  {:>16}  {}\n", "seats", "placed", "placed%",
                "overlaps/run", "relative-correct", "by object");
     for (const auto& m : a.sims) {
@@ -248,6 +248,11 @@ const cli::Registrar reg{
                      "thesis: the thesis model only; arrangement or both (default): both, side "
                      "by side")
           ->check(CLI::IsMember({"thesis", "arrangement", "both"}));
+      sub.add_option("--spread", o->eval.spread,
+                     "The arrangement simulation samples with spread F in (0, 1] (as "
+                     "costmap_sample/3's spread(F) and examples/set_table.pl's --spread; "
+                     "default 0.5, set_table.pl's default)")
+          ->check(cli::spread_range());
       sub.add_option("--max-seats", o->eval.max_seat_rounds,
                      "The arrangement simulation sets 1..N seats")
           ->check(CLI::Range(1, 64));

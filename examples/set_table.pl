@@ -3,7 +3,11 @@
 % For each seat round and each object of a setting (by default a bowl, a spoon and a
 % cup), it asks placement_costmap/3 where the object goes given every object placed so
 % far (with the yaw it was placed at, placed/4), samples one pose from the answer
-% (costmap_sample/2) and places the object there. With the arrangement model (the
+% (costmap_sample/3 with spread(0.5) unless told otherwise: F = 1 draws from the
+% costmap's own density, where about one in five of the thesis CSV's spoons lands more
+% than 5 cm (or 20 degrees) from its target beside the bowl (`placekb evaluate`); 0.5
+% halves every deviation and still picks each seat in its learned share) and places
+% the object there. With the arrangement model (the
 % default once learned, SPEC §8) the costmap is the next seat's place setting, anchored
 % on what stands there, and the sample never overlaps a placed object. An empty costmap
 % (no seat left), a sample that finds no free room, or a type without a model leaves the
@@ -15,11 +19,12 @@
 %         --db placekb-demo/demo.db --seats 4 --seed 1
 %
 % Options: --db FILE (default $PLACEKB_DB, else placekb.db), --seats N (4), --seed S (0),
-% --objects bowl,spoon,cup, --order given|learned (learned: the objects in the order the
+% --spread F (0.5; 0 < F =< 1), --objects bowl,spoon,cup, --order given|learned (learned: the objects in the order the
 % demonstrations placed them, placement_order/2; needs episodes), --model
 % thesis|arrangement, and --kitchen K --human H --context C --table T when the store
 % holds several keys. The same seed gives the same plan; `placekb evaluate` runs
-% exactly this logic (learner::plan_table) in C++, its run r with seed S + r.
+% exactly this logic (learner::plan_table_default) in C++, its run r with seed S + r and
+% the same spread (`evaluate --spread`).
 %
 % As a library: use_module(examples/set_table) gives set_table/4 without running main.
 :- module(set_table, [set_table/4]).
@@ -34,10 +39,13 @@
 %
 %   Plan is a list of step(Round, Object, Pose), one per seat round 1..Seats and object
 %   of Objects in order, where Pose is pose(X, Y, Yaw) or `none` (nothing placed).
-%   Options are passed to placement_costmap/3 (kitchen(K), human(H), model(M), ...).
-set_table(Seats, Objects, Options, Plan) :-
+%   Options are passed to placement_costmap/3 (kitchen(K), human(H), model(M), ...),
+%   except spread(F), which goes to costmap_sample/3 (default 0.5).
+set_table(Seats, Objects, Options0, Plan) :-
     must_be(positive_integer, Seats),
     must_be(list, Objects),
+    partition([O]>>(O = spread(_)), Options0, Spread, Query),
+    (   Spread = [S|_] -> Options = [S|Query] ; Options = [spread(0.5)|Query] ),
     numlist(1, Seats, Rounds),
     foldl(set_seat(Objects, Options), Rounds, []-Plan, _-[]).
 
@@ -54,13 +62,14 @@ place(Round, Options, Object, Placed0-[step(Round, Object, Pose)|Steps], Placed-
 
 % One sampled pose from the costmap of Object given the placed objects, or `none`.
 % Both costmap forms (thesis costmap/2, arrangement costmap/3) are read alike.
-propose(Object, Options, Placed, Pose) :-
+% Options = [spread(F)|QueryOptions].
+propose(Object, [spread(F)|Options], Placed, Pose) :-
     catch(placement_costmap(Object, [placed(Placed), grid(false)|Options], Costmap),
           error(existence_error(_, _), _),
           Costmap = none),
     (   Costmap \== none,
         costmap_components(Costmap, [_|_]),
-        costmap_sample(Costmap, Pose0)
+        costmap_sample(Costmap, [spread(F)], Pose0)
     ->  Pose = Pose0
     ;   Pose = none
     ).
@@ -79,7 +88,7 @@ main(Argv) :-
     (   parse_args(Argv, Opts)
     ->  true
     ;   format(user_error, "usage: set_table.pl -- [--db FILE] [--seats N] [--seed S] \c
-                            [--objects a,b,c] [--order given|learned] \c
+                            [--spread F] [--objects a,b,c] [--order given|learned] \c
                             [--model thesis|arrangement] [--kitchen K] [--human H] \c
                             [--context C] [--table T]~n", []),
         halt(2)
@@ -93,7 +102,8 @@ main(Argv) :-
     option(objects(Objects0), Opts, [bowl, spoon, cup]),
     include([O]>>(functor(O, N, 1), memberchk(N, [kitchen, human, context, table])), Opts, Key),
     include([O]>>(functor(O, model, 1)), Opts, Model),
-    append(Key, Model, QueryOptions),
+    option(spread(Spread), Opts, 0.5),
+    append([Key, Model, [spread(Spread)]], QueryOptions),
     placekb_open(Db, [read_only(true)]),
     (   option(order(learned), Opts)
     ->  placement_order([objects(Objects0)|Key], Objects)
@@ -109,6 +119,8 @@ parse_args(['--db', F|T], [db(F)|O]) :- !, parse_args(T, O).
 parse_args(['--seats', N|T], [seats(V)|O]) :- !, atom_number(N, V), integer(V), V > 0,
     parse_args(T, O).
 parse_args(['--seed', N|T], [seed(V)|O]) :- !, atom_number(N, V), integer(V), V >= 0,
+    parse_args(T, O).
+parse_args(['--spread', N|T], [spread(V)|O]) :- !, atom_number(N, V), V > 0, V =< 1,
     parse_args(T, O).
 parse_args(['--objects', L|T], [objects(Os)|O]) :- !, atomic_list_concat(Os, ',', L),
     parse_args(T, O).

@@ -453,7 +453,7 @@ std::vector<PlannedObject> plan_table(CostmapEngine& engine, const Key& key, int
 std::vector<PlannedObject> plan_table_default(CostmapEngine& engine, ArrangementEngine& arr,
                                               const Key& key, int seats,
                                               const std::vector<std::string>& objects,
-                                              Sampler& sampler) {
+                                              Sampler& sampler, double spread) {
   std::vector<PlannedObject> out;
   std::vector<PlacedPose> placed;
   const Arrangement* a = arr.arrangement(key);
@@ -469,7 +469,8 @@ std::vector<PlannedObject> plan_table_default(CostmapEngine& engine, Arrangement
           po.arrangement = true;
           po.rule = cm.components.empty() ? CostmapRule::Empty : CostmapRule::Relation;
           if (!cm.components.empty()) {
-            if (auto p = sample_avoiding(cm.components, cm.footprint, cm.keepout, sampler)) {
+            if (auto p =
+                    sample_avoiding(cm.components, cm.footprint, cm.keepout, sampler, spread)) {
               po.pose = *p;
               po.placed = true;
             }
@@ -481,7 +482,7 @@ std::vector<PlannedObject> plan_table_default(CostmapEngine& engine, Arrangement
           po.type = cm.type;
           po.rule = cm.rule;
           if (!cm.components.empty()) {
-            po.pose = sampler.sample(cm.components);
+            po.pose = sampler.sample(cm.components, spread);
             po.placed = true;
           }
         }
@@ -571,6 +572,7 @@ ArrangementReport simulate_arrangement(const db::Store& store, CostmapEngine& en
   const Arrangement* a = arr.arrangement(key);
   if (!a) return rep;
   rep.learned_seats = static_cast<int>(a->seats.size());
+  rep.spread = o.spread;
   const FootprintTable& fp = o.footprints;
   const Rows rows = key_rows(store, key);
   const bool episodic = !rows.empty() && std::all_of(rows.begin(), rows.end(), [](const auto& p) {
@@ -629,7 +631,7 @@ ArrangementReport simulate_arrangement(const db::Store& store, CostmapEngine& en
     sim.runs = o.runs;
     for (int run = 0; run < o.runs; ++run) {
       sampler.seed(o.seed + static_cast<uint64_t>(run));
-      const auto plan = plan_table_default(engine, arr, key, seats, o.objects, sampler);
+      const auto plan = plan_table_default(engine, arr, key, seats, o.objects, sampler, o.spread);
       std::vector<const PlannedObject*> placed;
       for (const auto& p : plan) {
         ++sim.requested;

@@ -68,12 +68,13 @@ std::vector<PlannedObject> plan_table(CostmapEngine& engine, const Key& key, int
 
 // The set_table logic of examples/set_table.pl as it runs today: placement_costmap/3's
 // default model (the arrangement where it has a model of the name, else the thesis
-// model), placed objects with their sampled yaw, and costmap_sample/2's keep-out sampling
-// (a sample that finds no room leaves the object unplaced).
+// model), placed objects with their sampled yaw, and costmap_sample/3's sampling with
+// spread(spread), under the arrangement's keep-out (a sample that finds no room leaves
+// the object unplaced).
 std::vector<PlannedObject> plan_table_default(CostmapEngine& engine, ArrangementEngine& arr,
                                               const Key& key, int seats,
                                               const std::vector<std::string>& objects,
-                                              Sampler& sampler);
+                                              Sampler& sampler, double spread);
 
 // ---- evaluation ------------------------------------------------------------------
 
@@ -98,6 +99,10 @@ struct EvalOptions {
   bool fit = true, simulate = true;  // which parts to run
   bool arrangement = true;           // also score and simulate the arrangement model
   int max_seat_rounds = 6;           // the arrangement simulation runs 1..this many seats
+  // The arrangement simulation's sampling spread (SPEC §5), as examples/set_table.pl's
+  // default: at 1 (the costmap's own density) 81 % of the CSV's spoons land within 5 cm
+  // of the thesis-relation target at 4 seats, at 0.5 99 % (docs/evaluate.md).
+  double spread = 0.5;
 };
 
 struct FitScore {
@@ -157,6 +162,7 @@ struct ArrangementSim {
 
 struct ArrangementReport {
   int learned_seats = 0;
+  double spread = 1;                 // the planner's sampling spread
   std::string target;                // "thesis relation (CSV)" or "demonstrated offsets (episodes)"
   std::vector<ArrangementSim> sims;  // seats 1..max_seat_rounds
 };

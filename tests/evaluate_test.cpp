@@ -330,7 +330,8 @@ TEST_CASE("arrangement model on the thesis CSV: the held-out targets of issue 12
 // evaluate's planner (learner::plan_table_default: the default model, the arrangement
 // where learned, with keep-out sampling) and examples/set_table.pl are two definitions of
 // one loop; they must propose the same table. Both sample from the same seeded generator
-// (costmap_seed/1 reseeds the thread's learner::Sampler), so pose for pose, to the bit.
+// (costmap_seed/1 reseeds the thread's learner::Sampler), so pose for pose, to the bit,
+// each with its default spread (evaluate's EvalOptions, set_table.pl's own).
 TEST_CASE("plan_table_default and examples/set_table.pl set the same table for a seed") {
   auto& g = structured();
   const std::vector<std::string> objects = {"bowl", "spoon", "cup"};
@@ -338,7 +339,8 @@ TEST_CASE("plan_table_default and examples/set_table.pl set the same table for a
   placekb::learner::ArrangementEngine arr(g.store);
   REQUIRE(arr.arrangement(generator_key()) != nullptr);
   lr::Sampler sampler(7);
-  const auto cpp = lr::plan_table_default(engine, arr, generator_key(), 4, objects, sampler);
+  const auto cpp = lr::plan_table_default(engine, arr, generator_key(), 4, objects, sampler,
+                                          lr::EvalOptions{}.spread);
   for (const auto& p : cpp) CHECK(p.arrangement);
 
   placekb::test::TempDir dir("planner_agree");
