@@ -251,7 +251,7 @@ const cli::Registrar reg{
       sub.add_option("--spread", o->eval.spread,
                      "The arrangement simulation samples with spread F in (0, 1] (as "
                      "costmap_sample/3's spread(F) and examples/set_table.pl's --spread; "
-                     "default 0.5, set_table.pl's default)")
+                     "default 0.4, set_table.pl's default)")
           ->check(cli::spread_range());
       sub.add_option("--max-seats", o->eval.max_seat_rounds,
                      "The arrangement simulation sets 1..N seats")

@@ -3,11 +3,11 @@
 % For each seat round and each object of a setting (by default a bowl, a spoon and a
 % cup), it asks placement_costmap/3 where the object goes given every object placed so
 % far (with the yaw it was placed at, placed/4), samples one pose from the answer
-% (costmap_sample/3 with spread(0.5) unless told otherwise: F = 1 draws from the
+% (costmap_sample/3 with spread(0.4) unless told otherwise: F = 1 draws from the
 % costmap's own density, where about one in five of the thesis CSV's spoons lands more
-% than 5 cm (or 20 degrees) from its target beside the bowl (`placekb evaluate`); 0.5
-% halves every deviation and still picks each seat in its learned share) and places
-% the object there. With the arrangement model (the
+% than 5 cm (or 20 degrees) from its target beside the bowl (`placekb evaluate`); 0.4
+% scales every deviation by 0.4 and still picks each seat in its learned share) and
+% places the object there. With the arrangement model (the
 % default once learned, SPEC §8) the costmap is the next seat's place setting, anchored
 % on what stands there, and the sample never overlaps a placed object. An empty costmap
 % (no seat left), a sample that finds no free room, or a type without a model leaves the
@@ -19,10 +19,10 @@
 %         --db placekb-demo/demo.db --seats 4 --seed 1
 %
 % Options: --db FILE (default $PLACEKB_DB, else placekb.db), --seats N (4), --seed S (0),
-% --spread F (0.5; 0 < F =< 1), --objects bowl,spoon,cup, --order given|learned (learned: the objects in the order the
-% demonstrations placed them, placement_order/2; needs episodes), --model
-% thesis|arrangement, and --kitchen K --human H --context C --table T when the store
-% holds several keys. The same seed gives the same plan; `placekb evaluate` runs
+% --spread F (0.4; 0 < F =< 1), --objects bowl,spoon,cup, --order given|learned
+% (learned: the objects in the order the demonstrations placed them, placement_order/2;
+% needs episodes), --model thesis|arrangement, and --kitchen K --human H --context C
+% --table T when the store holds several keys. The same seed gives the same plan; `placekb evaluate` runs
 % exactly this logic (learner::plan_table_default) in C++, its run r with seed S + r and
 % the same spread (`evaluate --spread`).
 %
@@ -40,12 +40,12 @@
 %   Plan is a list of step(Round, Object, Pose), one per seat round 1..Seats and object
 %   of Objects in order, where Pose is pose(X, Y, Yaw) or `none` (nothing placed).
 %   Options are passed to placement_costmap/3 (kitchen(K), human(H), model(M), ...),
-%   except spread(F), which goes to costmap_sample/3 (default 0.5).
+%   except spread(F), which goes to costmap_sample/3 (default 0.4).
 set_table(Seats, Objects, Options0, Plan) :-
     must_be(positive_integer, Seats),
     must_be(list, Objects),
     partition([O]>>(O = spread(_)), Options0, Spread, Query),
-    (   Spread = [S|_] -> Options = [S|Query] ; Options = [spread(0.5)|Query] ),
+    (   Spread = [S|_] -> Options = [S|Query] ; Options = [spread(0.4)|Query] ),
     numlist(1, Seats, Rounds),
     foldl(set_seat(Objects, Options), Rounds, []-Plan, _-[]).
 
@@ -102,7 +102,7 @@ main(Argv) :-
     option(objects(Objects0), Opts, [bowl, spoon, cup]),
     include([O]>>(functor(O, N, 1), memberchk(N, [kitchen, human, context, table])), Opts, Key),
     include([O]>>(functor(O, model, 1)), Opts, Model),
-    option(spread(Spread), Opts, 0.5),
+    option(spread(Spread), Opts, 0.4),
     append([Key, Model, [spread(Spread)]], QueryOptions),
     placekb_open(Db, [read_only(true)]),
     (   option(order(learned), Opts)
