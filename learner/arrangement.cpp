@@ -1,5 +1,5 @@
 // The arrangement model: fitting (seats, pooled relative mixtures, offsets), its density
-// and the conditional costmap (keep-out sampling: learner/keepout.cpp). learner/arrangement.h describes the
+// and the conditional costmap (sampled by learner/keepout). learner/arrangement.h describes the
 // model; learner/arrangement_store.cpp keeps it in the store.
 #include "learner/arrangement.h"
 
