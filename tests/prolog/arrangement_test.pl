@@ -1,6 +1,7 @@
 % The arrangement model's predicates (SPEC §8) on the real thesis CSV: object_footprint/2,
 % placement_seat/3, placement_costmap/3 with model(arrangement) (keep-out term, ignored/1,
-% placed/4, NaN), costmap_sample/2 avoiding the keep-out, costmap_value/4 inside it,
+% placed/4, NaN), costmap_sample/2 avoiding the keep-out, samples in the seats' shares
+% (with and without spread(F)), costmap_value/4 inside it,
 % costmap_components/2 on both forms, placement_order/2 without episodes. Expectations are
 % geometry computed here (seat frames, footprint distances), not the library's numbers.
 :- use_module(library(plunit)).
@@ -117,5 +118,50 @@ test(grid_masked) :-
 
 test(order_needs_episodes, [error(existence_error(placekb_episodes, _))]) :-
     placement_order([], _).
+
+% With nothing placed, 20,000 samples land at each seat in the share the costmap's
+% weights give it (SPEC §5), with and without spread(0.4). A pose and a component belong
+% to their nearest seat (the seats are 30 cm and more apart, the spoon's deviations a few
+% cm). Pearson's statistic against the 0.999 quantile of chi-square with df = cells - 1
+% (printed table; cells expected to hold fewer than 5 samples pooled with the smallest).
+test(samples_follow_the_seat_weights) :-
+    placement_costmap(spoon, [grid(false)], M),
+    costmap_components(M, Cs),
+    seats(Seats), length(Seats, NS), NS1 is NS - 1, numlist(0, NS1, Is),
+    maplist([I, W]>>( aggregate_all(sum(W0),
+                                    ( member(component(_, W0, mean(X, Y), _, _), Cs),
+                                      nearest_seat_index(Seats, X, Y, I) ), W) ), Is, Ws),
+    forall(member(Opts, [[], [spread(0.4)]]),
+           ( costmap_seed(9),
+             costmap_samples(M, 20000, Opts, Ps),
+             maplist([pose(X, Y, _), I]>>nearest_seat_index(Seats, X, Y, I), Ps, PIs),
+             msort(PIs, Sorted), clumped(Sorted, Counts),
+             maplist([I, N]>>( memberchk(I-N, Counts) -> true ; N = 0 ), Is, Ns),
+             chi2_cells(Ns, Ws, Stat, Df),
+             nth1(Df, [10.828, 13.816, 16.266, 18.467, 20.515, 22.458, 24.322, 26.124], Crit),
+             assertion(Stat < Crit) )).
+
+nearest_seat_index(Seats, X, Y, I) :-
+    findall(D-I0, ( member(I0-seat(SX, SY, _), Seats), D is (SX-X)**2 + (SY-Y)**2 ), Ds),
+    min_member(_-I, Ds).
+
+chi2_cells(Ns, Ws, Stat, Df) :-
+    sum_list(Ns, N), sum_list(Ws, WT),
+    maplist([O, W, E-O]>>(E is N * W / WT), Ns, Ws, Cells0),
+    partition([E-_]>>(E >= 5), Cells0, Big, Small),
+    foldl([E-O, E0-O0, E1-O1]>>(E1 is E0 + E, O1 is O0 + O), Small, 0-0, PE-PO),
+    (   Small == [] -> Cells = Big
+    ;   msort(Big, [SE-SO|Rest]), E2 is SE + PE, O2 is SO + PO, Cells = [E2-O2|Rest]
+    ),
+    foldl([E-O, S0, S]>>(S is S0 + (O - E)**2 / E), Cells, 0, Stat),
+    length(Cells, K), Df is K - 1.
+
+test(spread_samples_avoid_the_bowl) :-
+    placement_costmap(spoon, [grid(false), placed([placed(bowl, -0.75, 1.06)])], M),
+    costmap_seed(3),
+    costmap_samples(M, 200, [spread(0.4)], Ps),
+    length(Ps, 200),
+    forall(member(pose(X, Y, _), Ps),
+           assertion(sqrt((X+0.75)**2 + (Y-1.06)**2) >= 0.08)).
 
 :- end_tests(arrangement).
