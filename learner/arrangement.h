@@ -8,32 +8,22 @@
 // yaw is stored relative to facing. The table frame (shared objects) is the identity:
 // o = 0, f = pi/2 (right = +x, forward = +y).
 //
+// Where each part lives:
+//  - learner/arrangement_frames.cpp: the frames above, placement classes by name, the
+//    density with nothing placed;
+//  - learner/seats.cpp: how seats are learned (seats.h says how);
+//  - learner/relative_mixture.cpp: the pooled relative mixture of one type and how its k
+//    and covariance floor are chosen by held-out likelihood (relative_mixture.h);
+//  - learner/arrangement_fit.cpp: fitting a key: seats, class shapes, per-type models,
+//    the offsets of each type from each anchor type at the same seat;
+//  - learner/arrangement.cpp: the conditional costmap and the keep-out;
+//  - learner/arrangement_store.cpp: the tables, fitting every key, the placing order.
+//
 // Density. A seat-bound type t has one relative mixture (pi_k, mu_k, S_k) pooled over the
 // seats and per-seat weights w_s; its density with nothing placed is
 //   p_t(x) = sum_s w_s sum_k pi_k N(R_s (x - o_s); mu_k, S_k).
-// It is fitted by EM over (seat, component) responsibilities with an eigenvalue floor on
-// every S_k; k in 1..5 and the floor (0.5, 1, 2, 4 cm) are chosen by 5-fold held-out
-// likelihood (folds by episode where there are episodes), taking the simplest candidate
-// within one standard error of the best. A type with fewer than 10 placements takes its
-// placement class's shape (only weights fitted); others may choose it when it predicts
-// better.
-//
-// Seats. Dish and cutlery placements only. With episodes: in each episode, dishes whose
-// footprints overlap are one place setting and each cutlery piece joins the nearest dish;
-// the settings are clustered by average linkage that never merges two settings of one
-// episode (so episodes that each set 2 of 6 seats teach all 6). Without episodes: average
-// linkage of the pooled placements. Every cut of the dendrogram (1..12 seats) is a
-// candidate: its seats' facing is across the nearest edge of the table box (the surface
-// if known, else the placements' extent), its origins and per-type offsets are aligned by
-// least squares (the dish mean is the origin), candidates whose mean place settings would
-// overlap are dropped, and the rest are scored by held-out likelihood of the pooled
-// relative model; the best wins.
-//
-// Offsets (conditioning). For each seat-bound type o and anchor type a, the offset of o
-// from a placed a at the same seat, in the seat frame: from pairs in one episode, or, for
-// CSV rows (no episodes), o's placements at a seat minus the mean of a there, with the
-// covariance that a shift of the whole setting cannot explain. Per-seat means are shrunk
-// toward the pooled offset (empirical Bayes). Fewer than 5 pairs: a's class stands in.
+// A type with fewer than 10 placements takes its placement class's shape (only weights
+// fitted); others may choose it when it predicts better.
 #pragma once
 
 #include <Eigen/Core>
@@ -142,8 +132,23 @@ std::vector<Key> arrangement_keys(const db::Store& store);
 // most frequent destination surface's `surfaces` row, when there is one.
 std::vector<ArrangementPoint> arrangement_points(const db::Store& store, const Key& key,
                                                  std::optional<Box>* box = nullptr);
-// Fits and stores the arrangement of every key with dish or cutlery placements; returns
-// the number of keys fitted. Keys without such placements lose a stored arrangement.
+// The arrangements of every key with complete placements, fitted from the store's
+// placements, classes and footprints without writing anything: a key without dish or
+// cutlery placements gets no seats (saving it deletes its rows), as does every stored
+// key without complete placements left (`stale`). `inputs` is what the fits read.
+struct ArrangementFits {
+  std::vector<Arrangement> arrangements;
+  std::vector<Key> stale;
+  int fitted = 0;  // keys with seats
+  std::string inputs;
+};
+ArrangementFits fit_arrangements(const db::Store& store, const ArrangementOptions& opt = {});
+// The `inputs` that fit_arrangements would read now (no fitting): a writer compares it
+// under its write lock with what it fitted, to see whether an ingest came in between.
+std::string arrangement_inputs(const db::Store& store);
+// Writes them (one transaction, or a savepoint inside the caller's).
+void save_arrangements(const db::Store& store, const ArrangementFits& fits);
+// Both: fits, then stores; returns the number of keys fitted.
 int learn_arrangements(const db::Store& store, const ArrangementOptions& opt = {});
 
 // ---- the conditional query -------------------------------------------------------------

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "base/error.h"
+#include "base/interrupt.h"
 #include "db/aliases.h"
 #include "db/placements.h"
 #include "db/surfaces.h"
@@ -219,9 +220,14 @@ std::vector<ArrangementPoint> arrangement_points(const db::Store& store, const K
   return out;
 }
 
-int learn_arrangements(const db::Store& store, const ArrangementOptions& opt) {
+namespace {
+
+// Reads every key's points (and fits them when asked): the reads of fit_arrangements and
+// arrangement_inputs are this one function, so the two cannot drift apart.
+ArrangementFits read_and_fit(const db::Store& store, const ArrangementOptions& opt, bool fit) {
   const ClassTable classes = load_classes(store);
   const FootprintTable fp = load_footprints(store);
+  ArrangementFits out;
   std::set<Key> keys;
   {
     db::PlacementFilter f;
@@ -229,35 +235,67 @@ int learn_arrangements(const db::Store& store, const ArrangementOptions& opt) {
     for (const auto& p : db::list_placements(store, f))
       keys.insert({p.kitchen, p.human, p.context, p.table});
   }
-  int fitted = 0;
-  db::Transaction tx(store);
-  for (const Key& stale : arrangement_keys(store)) {
-    if (keys.count(stale)) continue;
-    Arrangement empty;
-    empty.key = stale;
-    save_arrangement(store, empty);  // deletes its rows
-  }
+  for (const Key& stale : arrangement_keys(store))
+    if (!keys.count(stale)) out.stale.push_back(stale);
+  // What the fits read, in the order read: compared again under the write lock.
+  std::string inputs = "placekb-arrangement/1|";
+  for (const auto& [t, c] : classes) inputs += t + "=" + c + ";";
+  for (const auto& [t, f] : fp)
+    inputs += fmt::format("{}={}:{:.17g}:{:.17g};", t,
+                          f.shape == Footprint::Shape::Box ? "box" : "circle", f.length, f.width);
   for (const Key& key : keys) {
+    check_interrupt();
     std::optional<Box> box;
     const auto pts = arrangement_points(store, key, &box);
+    inputs += fmt::format("|{}/{}/{}/{}", key.kitchen, key.human, key.context, key.table);
+    if (box)
+      inputs += fmt::format("|box {:.17g} {:.17g} {:.17g} {:.17g}", box->xmin, box->ymin, box->xmax,
+                            box->ymax);
     bool any = false;
     for (const auto& p : pts) {
       const std::string c = class_of(classes, p.type);
       any = any || c == "dish" || c == "cutlery";
+      inputs += fmt::format("|{},{:.17g},{:.17g},{},{},{:.17g}", p.type, p.x, p.y,
+                            p.yaw ? fmt::format("{:.17g}", *p.yaw) : "-",
+                            p.episode ? std::to_string(*p.episode) : "-", p.time);
     }
-    if (!any) {
-      Arrangement empty;
-      empty.key = key;
-      save_arrangement(store, empty);
-      continue;
+    Arrangement a;
+    if (any && fit) {
+      a = fit_arrangement(pts, classes, fp, box, opt);
+      ++out.fitted;
     }
-    Arrangement a = fit_arrangement(pts, classes, fp, box, opt);
     a.key = key;
-    save_arrangement(store, a);
-    ++fitted;
+    out.arrangements.push_back(std::move(a));
   }
+  out.inputs = std::move(inputs);
+  return out;
+}
+
+}  // namespace
+
+ArrangementFits fit_arrangements(const db::Store& store, const ArrangementOptions& opt) {
+  return read_and_fit(store, opt, true);
+}
+
+std::string arrangement_inputs(const db::Store& store) {
+  return read_and_fit(store, {}, false).inputs;
+}
+
+void save_arrangements(const db::Store& store, const ArrangementFits& fits) {
+  db::Transaction tx(store);
+  for (const Key& stale : fits.stale) {
+    Arrangement empty;
+    empty.key = stale;
+    save_arrangement(store, empty);  // deletes its rows
+  }
+  for (const Arrangement& a : fits.arrangements) save_arrangement(store, a);
   tx.commit();
-  return fitted;
+}
+
+int learn_arrangements(const db::Store& store, const ArrangementOptions& opt) {
+  const ArrangementFits fits = fit_arrangements(store, opt);
+  save_arrangements(store, fits);
+  return fits.fitted;
 }
 
 // ---- placing order -------------------------------------------------------------------------

@@ -139,8 +139,18 @@ using Moments = std::array<double, 6>;
 // S1 = sum r (x - c), S2 = sum r (x - c)(x - c)^T and d = mean - c, the centred sum is
 // S2 - d S1^T - S1 d^T + (sum r) d d^T exactly; c is the previous mean, so d is small
 // and nothing cancels. This lets one pass over the data serve both steps.
-void m_step(const std::vector<Moments>& mom, double reg_covar, GaussianMixture& m) {
+// With opts.weights_only, only the weights move: prior (the starting weights) acts as
+// one pseudo-observation spread over the components.
+void m_step(const std::vector<Moments>& mom, const GmmOptions& opts,
+            const std::vector<double>& prior, GaussianMixture& m) {
+  const double reg_covar = opts.reg_covar;
   const size_t kk = mom.size();
+  if (opts.weights_only) {
+    double n = 0;
+    for (const Moments& t : mom) n += t[0];
+    for (size_t c = 0; c < kk; ++c) m.components[c].weight = (mom[c][0] + prior[c]) / (n + 1.0);
+    return;
+  }
   std::vector<double> nk(kk);
   double total = 0;
   for (size_t c = 0; c < kk; ++c) {
@@ -155,6 +165,7 @@ void m_step(const std::vector<Moments>& mom, double reg_covar, GaussianMixture& 
     const double syy = t[5] - 2 * dy * t[2] + t[0] * dy * dy;
     g.mean = {mx, my};
     g.cov << sxx / nk[c] + reg_covar, sxy / nk[c], sxy / nk[c], syy / nk[c] + reg_covar;
+    if (opts.var_floor > 0) g.cov = floor_covariance(g.cov, opts.var_floor);
     total += nk[c];
   }
   for (size_t c = 0; c < kk; ++c) m.components[c].weight = nk[c] / total;
@@ -202,8 +213,10 @@ GaussianMixture initialize(const Points& X, std::span<const int> labels, int k, 
 // its current mean (mom) and each sample's component of maximum posterior (labels). The
 // n x k responsibility matrix is never stored: each block's responsibilities are used
 // while they sit in L1.
+// With sample weights sw, each sample counts sw[i] times (its responsibilities are scaled
+// by it and the mean is weighted); row_ll, when given, receives each sample's log density.
 double e_pass(const Points& X, const GaussianMixture& m, std::vector<Moments>* mom,
-              std::vector<int>* labels) {
+              std::vector<int>* labels, const double* sw = nullptr, double* row_ll = nullptr) {
   const size_t n = static_cast<size_t>(X.rows()), kk = m.components.size();
   const std::vector<LogDensityTerm> t = terms(m);
   const double *xs = X.col(0).data(), *ys = X.col(1).data();
@@ -219,8 +232,11 @@ double e_pass(const Points& X, const GaussianMixture& m, std::vector<Moments>* m
       const size_t len = std::min(kBlock, e - b0);
       e_block(xs + b0, ys + b0, len, t.data(), kk, lp.data(), mx.data(), sum.data());
       for (size_t j = 0; j < len; ++j) {
-        s += mx[j] + std::log(sum[j]);
-        sum[j] = 1.0 / sum[j];
+        const double ll = mx[j] + std::log(sum[j]);
+        const double wj = sw ? sw[b0 + j] : 1.0;
+        if (row_ll) row_ll[b0 + j] = ll;
+        s += sw ? (wj > 0 ? wj * ll : 0.0) : ll;
+        sum[j] = wj / sum[j];
       }
       if (mom) {
         for (size_t c = 0; c < kk; ++c)
@@ -246,13 +262,20 @@ double e_pass(const Points& X, const GaussianMixture& m, std::vector<Moments>* m
       for (size_t c = 0; c < acc[chunk].size(); ++c)
         for (int q = 0; q < 6; ++q) (*mom)[c][q] += acc[chunk][c][q];
   }
-  return (part[0] + part[1]) / static_cast<double>(n);
+  double total = static_cast<double>(n);
+  if (sw) {
+    total = 0;
+    for (size_t i = 0; i < n; ++i) total += sw[i];
+  }
+  return (part[0] + part[1]) / total;
 }
 
 // _compute_lower_bound: for GaussianMixture the mean log-likelihood itself.
 double compute_lower_bound(double log_prob_norm) {
   return log_prob_norm;
 }
+
+GmmFit run_em(const Points& X, GmmFit fit, const GmmOptions& opts, const double* sw = nullptr);
 
 void check_input(const Points& X, int k) {
   if (k < 1 || k > X.rows())
@@ -269,12 +292,31 @@ GmmFit fit_gmm(const Points& X, std::span<const int> init_labels, int k, const G
     throw Error(Error::Kind::InvalidArgument, "initial labels and points differ in number");
   GmmFit fit;
   fit.mixture = initialize(X, init_labels, k, opts.reg_covar);
+  if (opts.var_floor > 0)
+    for (auto& g : fit.mixture.components) g.cov = floor_covariance(g.cov, opts.var_floor);
+  return run_em(X, std::move(fit), opts);
+}
+
+GmmFit fit_gmm(const Points& X, const GaussianMixture& start, const GmmOptions& opts) {
+  if (start.components.empty() || X.rows() < 1)
+    throw Error(Error::Kind::InvalidArgument, "a warm-started mixture needs components and points");
+  GmmFit fit;
+  fit.mixture = start;
+  return run_em(X, std::move(fit), opts);
+}
+
+namespace {
+
+// The EM loop of every fit: E-step, M-step, the lower bound's change against tol.
+GmmFit run_em(const Points& X, GmmFit fit, const GmmOptions& opts, const double* sw) {
+  std::vector<double> prior;
+  for (const auto& g : fit.mixture.components) prior.push_back(g.weight);
   std::vector<Moments> mom;
   double lower_bound = -std::numeric_limits<double>::infinity();
   for (int it = 1; it <= opts.max_iter; ++it) {
     double prev = lower_bound;
-    double log_prob_norm = e_pass(X, fit.mixture, &mom, nullptr);
-    m_step(mom, opts.reg_covar, fit.mixture);
+    double log_prob_norm = e_pass(X, fit.mixture, &mom, nullptr, sw);
+    m_step(mom, opts, prior, fit.mixture);
     lower_bound = compute_lower_bound(log_prob_norm);
     fit.n_iter = it;
     if (std::abs(lower_bound - prev) < opts.tol) {
@@ -283,8 +325,33 @@ GmmFit fit_gmm(const Points& X, std::span<const int> init_labels, int k, const G
     }
   }
   fit.lower_bound = lower_bound;
-  fit.mean_log_likelihood = e_pass(X, fit.mixture, nullptr, &fit.labels);
+  fit.mean_log_likelihood = e_pass(X, fit.mixture, nullptr, &fit.labels, sw);
   return fit;
+}
+
+}  // namespace
+
+GmmFit fit_gmm(const Points& X, const GaussianMixture& start, std::span<const double> weights,
+               const GmmOptions& opts) {
+  if (start.components.empty() || weights.size() != static_cast<size_t>(X.rows()))
+    throw Error(Error::Kind::InvalidArgument,
+                "a weighted mixture needs components and one weight per point");
+  double total = 0;
+  for (double w : weights) {
+    if (!(w >= 0) || !std::isfinite(w))
+      throw Error(Error::Kind::InvalidArgument, "sample weights must be finite and >= 0");
+    total += w;
+  }
+  if (!(total > 0)) throw Error(Error::Kind::InvalidArgument, "sample weights are all 0");
+  GmmFit fit;
+  fit.mixture = start;
+  return run_em(X, std::move(fit), opts, weights.data());
+}
+
+std::vector<double> score_samples(const GaussianMixture& m, const Points& X) {
+  std::vector<double> out(static_cast<size_t>(X.rows()));
+  e_pass(X, m, nullptr, nullptr, nullptr, out.data());
+  return out;
 }
 
 GmmFit fit_gmm(const Points& X, int k, const GmmOptions& opts) {
@@ -310,6 +377,34 @@ std::vector<int> predict(const GaussianMixture& m, const Points& X) {
   std::vector<int> labels;
   e_pass(X, m, nullptr, &labels);
   return labels;
+}
+
+Eigen::Matrix2d floor_covariance(const Eigen::Matrix2d& cov, double var_floor) {
+  // Closed-form eigen-decomposition of the symmetric 2x2 matrix: the floors run in every
+  // M-step of the arrangement fit, where a general solver would cost more than the step.
+  const double a = cov(0, 0), d = cov(1, 1), b = 0.5 * (cov(0, 1) + cov(1, 0));
+  const double half_tr = 0.5 * (a + d), disc = std::hypot(0.5 * (a - d), b);
+  const double l1 = half_tr + disc, l2 = half_tr - disc;  // l1 >= l2
+  if (l2 >= var_floor) {
+    Eigen::Matrix2d s;
+    s << a, b, b, d;
+    return s;
+  }
+  const double f1 = std::max(l1, var_floor), f2 = var_floor;
+  // Unit eigenvector of l1: (b, l1 - a) or (l1 - d, b), whichever is better conditioned.
+  double vx = b, vy = l1 - a;
+  if (std::abs(l1 - d) > std::abs(vy)) vx = l1 - d, vy = b;
+  const double nv = std::hypot(vx, vy);
+  if (nv == 0) {  // b == 0 and a == d: a multiple of the identity
+    Eigen::Matrix2d s;
+    s << std::max(a, var_floor), 0, 0, std::max(d, var_floor);
+    return s;
+  }
+  vx /= nv, vy /= nv;
+  Eigen::Matrix2d s;
+  s << f1 * vx * vx + f2 * vy * vy, (f1 - f2) * vx * vy, (f1 - f2) * vx * vy,
+      f1 * vy * vy + f2 * vx * vx;
+  return s;
 }
 
 int gmm_parameter_count(int k) {

@@ -28,6 +28,14 @@ struct GmmOptions {
   double tol = 1e-3;
   int max_iter = 100;
   uint64_t seed = 0;  // for the k-means initialisation when no labels are given
+  // Every covariance eigenvalue is raised to at least this (m^2) after each M-step: the
+  // arrangement model's floors (SPEC §8), which keep a component of a few coincident
+  // placements from collapsing. 0 (scikit-learn's behaviour) leaves reg_covar alone.
+  double var_floor = 0;
+  // Fits the weights alone: means and covariances stay those of the start, each weight
+  // is (sum of its responsibilities + its starting weight) / (n + 1), so a sparse type
+  // takes a borrowed shape (the arrangement model's class shapes).
+  bool weights_only = false;
 };
 
 struct GaussianMixture {
@@ -50,6 +58,23 @@ GmmFit fit_gmm(const Points& X, int k, const GmmOptions& opts = {});
 // Fits from given labels in 0..k-1 (e.g. the k-means solution model selection kept).
 GmmFit fit_gmm(const Points& X, std::span<const int> init_labels, int k,
                const GmmOptions& opts = {});
+
+// EM from the given parameters (a warm start, e.g. the fit of a larger floor, or a shape
+// whose weights alone are fitted with opts.weights_only). REQUIRES 1 <= start.k().
+GmmFit fit_gmm(const Points& X, const GaussianMixture& start, const GmmOptions& opts = {});
+
+// Weighted EM from the given parameters: point i counts weights[i] times (finite, >= 0,
+// not all 0), in the responsibilities' sums and in the mean log-likelihood. The
+// arrangement model's seat assignment runs EM over each placement in every seat's frame,
+// weighted by how probably it belongs to that seat.
+GmmFit fit_gmm(const Points& X, const GaussianMixture& start, std::span<const double> weights,
+               const GmmOptions& opts = {});
+
+// log p(x_i) of each point (scikit-learn's score_samples).
+std::vector<double> score_samples(const GaussianMixture& m, const Points& X);
+
+// Raises every eigenvalue of cov to at least var_floor (the symmetric part of cov).
+Eigen::Matrix2d floor_covariance(const Eigen::Matrix2d& cov, double var_floor);
 
 // Mean per-sample log-likelihood of X under m.
 double mean_log_likelihood(const GaussianMixture& m, const Points& X);

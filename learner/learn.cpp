@@ -319,8 +319,22 @@ std::vector<Relation> compute_relations(const Key& key, const std::vector<Model>
   return out;
 }
 
-LearnReport learn(const db::Store& store, const LearnOptions& o) {
-  check_options(o);
+namespace {
+
+// The fingerprints of the thesis-model inputs: what a writer compares under its lock.
+std::vector<std::string> input_fingerprints(const std::vector<Input>& inputs,
+                                            const LearnOptions& o) {
+  std::vector<std::string> f;
+  for (const Input& in : inputs) f.push_back(fingerprint(in, o));
+  return f;
+}
+
+// One attempt: fit from what is stored now, then take the write lock and write, unless the
+// placements changed in between (another connection's ingest or import): then nothing is
+// written and `changed` is set, so the caller fits again.
+LearnReport learn_once(const db::Store& store, const LearnOptions& o, bool& changed) {
+  changed = false;
+  const db::ChangeStamp before = store.change_stamp();
   LearnReport report;
   report.placements = db::count_placements(store);
   const std::vector<Input> inputs = collect(store, o, report);
@@ -400,7 +414,26 @@ LearnReport learn(const db::Store& store, const LearnOptions& o) {
     (refit ? report.refit : report.reused)++;
     report.models.push_back(summarise(m, refit));
   }
+  // The arrangement model (SPEC §8) is refitted with the models it is derived from.
+  std::optional<ArrangementFits> arrangement;
+  if (o.arrangement && (report.refit > 0 || !report.removed_models.empty() || o.force ||
+                        arrangement_keys(store).empty())) {
+    ArrangementOptions ao;
+    ao.seed = o.seed;
+    arrangement = fit_arrangements(store, ao);
+  }
+
   db::Transaction tx(store);
+  if (store.change_stamp().data_version != before.data_version) {
+    // Someone committed since the reads: write only if what was fitted is still stored.
+    LearnReport again;
+    const auto now = collect(store, o, again);
+    if (input_fingerprints(now, o) != fingerprints ||
+        (arrangement && arrangement_inputs(store) != arrangement->inputs)) {
+      changed = true;
+      return report;  // the transaction rolls back unwritten
+    }
+  }
   std::map<Key, std::vector<Model>> destinations;
   for (auto& [m, refit] : results) {
     if (refit) save_model(store, m);
@@ -417,15 +450,30 @@ LearnReport learn(const db::Store& store, const LearnOptions& o) {
     report.relations += rel.size();
     replace_relations(store, key, rel);
   }
-  // The arrangement model (SPEC §8) is refitted with the models it is derived from.
-  if (o.arrangement &&
-      (report.refit > 0 || report.removed > 0 || o.force || arrangement_keys(store).empty())) {
-    ArrangementOptions ao;
-    ao.seed = o.seed;
-    report.arrangements = learn_arrangements(store, ao);
+  if (arrangement) {
+    save_arrangements(store, *arrangement);
+    report.arrangements = arrangement->fitted;
   }
   tx.commit();
   return report;
+}
+
+}  // namespace
+
+LearnReport learn(const db::Store& store, const LearnOptions& o) {
+  check_options(o);
+  // Fitting takes far longer than writing; an ingest that lands meanwhile is picked up by
+  // fitting again, and one that keeps landing faster than a fit is refused with a reason.
+  constexpr int kAttempts = 3;
+  for (int attempt = 0; attempt < kAttempts; ++attempt) {
+    bool changed = false;
+    LearnReport r = learn_once(store, o, changed);
+    if (!changed) return r;
+  }
+  throw Error(Error::Kind::Conflict,
+              fmt::format("the placements changed during each of {} fits (another process is "
+                          "ingesting): nothing was learned; run learn again when it is done",
+                          kAttempts));
 }
 
 }  // namespace placekb::learner
