@@ -6,14 +6,14 @@
 #include <fmt/format.h>
 
 #include <memory>
+#include <set>
 
 #include "cli/command.h"
 #include "cli/costmap_options.h"
 #include "cli/validators.h"
 #include "db/store.h"
-#include "learner/arrangement.h"
-#include "learner/costmap.h"
 #include "learner/grid.h"
+#include "learner/placement_query.h"
 #include "learner/render.h"
 
 namespace {
@@ -33,79 +33,49 @@ struct Options {
   cli::ModelOption model;
 };
 
-void print_arrangement(const learner::ArrangementCostmap& cm, const learner::Key& key) {
-  fmt::print("{} (destination, arrangement model)  [{}/{}/{}/{}]\n", cm.type, key.kitchen,
-             key.human, key.context, key.table);
-  fmt::print("rule: {}\n", cm.rule);
-  for (const auto& k : cm.keepout)
+void print_answer(const learner::PlacementAnswer& a) {
+  const bool arr = a.model == learner::AnsweringModel::Arrangement;
+  fmt::print("{} ({}{}) on {}  [{}/{}/{}/{}]\n", a.type, learner::role_name(a.role),
+             arr ? ", arrangement model" : "", a.surface.value_or("?"), a.key.kitchen, a.key.human,
+             a.key.context, a.key.table);
+  fmt::print("type: {}\n", cli::resolution_text(a.resolution));
+  fmt::print("rule: {}{}\n", a.rule, a.anchor.empty() ? "" : " via " + a.anchor);
+  for (const auto& p : a.placed) {
+    if (!arr)
+      fmt::print("placed: {} at ({}, {}) covers component {}\n", p.type, p.x, p.y, p.covers);
+    else if (p.covers >= 0)
+      fmt::print("placed: {} at ({}, {}) at seat {}\n", p.type, p.x, p.y, p.covers);
+    else
+      fmt::print("placed: {} at ({}, {}) on the table\n", p.type, p.x, p.y);
+  }
+  for (const auto& k : a.keepout)
     fmt::print("keep-out: {} at ({}, {}{})\n", k.type, k.x, k.y,
                k.yaw ? fmt::format(", yaw {}", *k.yaw) : "");
-  for (const auto& p : cm.ignored)
-    fmt::print("ignored: {} at ({}, {}) (no seat explains it)\n", p.type, p.x, p.y);
-  if (cm.components.empty()) {
-    fmt::print("empty costmap: no seat is left\n");
+  if (arr) {
+    for (const auto& p : a.ignored)
+      fmt::print("ignored: {} at ({}, {}) (no seat explains it)\n", p.type, p.x, p.y);
+  } else {
+    std::set<std::string> names;  // the thesis model ignores names without a model
+    for (const auto& p : a.ignored) names.insert(p.type);
+    for (const auto& n : names) fmt::print("ignored: {} (no model)\n", n);
+  }
+  if (a.components.empty()) {
+    fmt::print("empty costmap: no {} is left\n", arr ? "seat" : "component");
     return;
   }
-  fmt::print("{:>5} {:>4} {:>7} {:>9} {:>9} {:>10} {:>10} {:>10} {:>7} {:>8}\n", "index", "seat",
-             "weight", "mean_x", "mean_y", "cov_xx", "cov_xy", "cov_yy", "yaw_mu", "kappa");
-  for (size_t i = 0; i < cm.components.size(); ++i) {
-    const auto& c = cm.components[i];
+  fmt::print("{:>5} {}{:>7} {:>9} {:>9} {:>10} {:>10} {:>10} {:>7} {:>8}\n", "index",
+             arr ? fmt::format("{:>5} ", "seat") : "", "weight", "mean_x", "mean_y", "cov_xx",
+             "cov_xy", "cov_yy", "yaw_mu", "kappa");
+  for (size_t i = 0; i < a.components.size(); ++i) {
+    const auto& c = a.components[i];
+    std::string seat;
+    if (arr)
+      seat = fmt::format("{:>5} ",
+                         a.seat_of[i] < 0 ? std::string("table") : std::to_string(a.seat_of[i]));
     fmt::print(
-        "{:>5} {:>4} {:>7.4f} {:>9.4f} {:>9.4f} {:>10.3e} {:>10.3e} {:>10.3e} {:>7.3f} {:>8.2f}\n",
-        c.index, cm.seat_of[i] < 0 ? std::string("table") : std::to_string(cm.seat_of[i]), c.weight,
-        c.mean.x(), c.mean.y(), c.cov(0, 0), c.cov(0, 1), c.cov(1, 1), c.yaw_mu, c.yaw_kappa);
-  }
-}
-
-std::string json_arrangement(const learner::ArrangementCostmap& cm, const learner::Key& key,
-                             const learner::Grid* grid) {
-  learner::Costmap t;
-  t.type = cm.type;
-  t.key = key;
-  t.components = cm.components;
-  std::string g = cli::json_costmap(t, grid);  // for its components and grid
-  const auto at = g.find("\"components\":");
-  std::string out = fmt::format(R"({{"type":{},"key":{},"model":"arrangement","rule":"{}",)",
-                                cli::json_string(cm.type), cli::json_key(key), cm.rule);
-  out += "\"footprint\":" + cli::json_footprint(cm.footprint) + ",\"keepout\":[";
-  for (size_t i = 0; i < cm.keepout.size(); ++i) {
-    const auto& k = cm.keepout[i];
-    out +=
-        fmt::format(R"({}{{"type":{},"x":{},"y":{},"yaw":{},"footprint":{}}})", i ? "," : "",
-                    cli::json_string(k.type), k.x, k.y, k.yaw ? fmt::format("{}", *k.yaw) : "null",
-                    cli::json_footprint(k.footprint));
-  }
-  out += "],\"ignored\":[";
-  for (size_t i = 0; i < cm.ignored.size(); ++i)
-    out += fmt::format(R"({}{{"type":{},"x":{},"y":{}}})", i ? "," : "",
-                       cli::json_string(cm.ignored[i].type), cm.ignored[i].x, cm.ignored[i].y);
-  out += "],\"seats\":[";
-  for (size_t i = 0; i < cm.seat_of.size(); ++i)
-    out += fmt::format("{}{}", i ? "," : "", cm.seat_of[i]);
-  out += "],";
-  return out + g.substr(at);
-}
-
-void print_table(const learner::Costmap& cm) {
-  fmt::print("{} ({}) on {}  [{}/{}/{}/{}]\n", cm.type, learner::role_name(cm.role),
-             cm.surface.value_or("?"), cm.key.kitchen, cm.key.human, cm.key.context, cm.key.table);
-  fmt::print("type: {}\n", cli::resolution_text(cm.resolution));
-  std::string rule = learner::rule_name(cm.rule);
-  if (cm.rule == learner::CostmapRule::Relation) rule += " via " + cm.anchor;
-  fmt::print("rule: {}\n", rule);
-  for (const auto& p : cm.placed)
-    fmt::print("placed: {} at ({}, {}) covers component {}\n", p.type, p.x, p.y, p.covers);
-  for (const auto& n : cm.ignored) fmt::print("ignored: {} (no model)\n", n);
-  if (cm.components.empty()) {
-    fmt::print("empty costmap: no component is left\n");
-    return;
-  }
-  fmt::print("{:>5} {:>7} {:>9} {:>9} {:>10} {:>10} {:>10} {:>7} {:>8}\n", "index", "weight",
-             "mean_x", "mean_y", "cov_xx", "cov_xy", "cov_yy", "yaw_mu", "kappa");
-  for (const auto& c : cm.components) {
-    fmt::print("{:>5} {:>7.4f} {:>9.4f} {:>9.4f} {:>10.3e} {:>10.3e} {:>10.3e} {:>7.3f} {:>8.2f}\n",
-               c.index, c.weight, c.mean.x(), c.mean.y(), c.cov(0, 0), c.cov(0, 1), c.cov(1, 1),
-               c.yaw_mu, c.yaw_kappa);
+        "{:>5} {}{:>7.4f} {:>9.4f} {:>9.4f} {:>10.3e} {:>10.3e} {:>10.3e} {:>7.3f} {:>8.2f}\n",
+        c.index, seat, c.weight, c.mean.x(), c.mean.y(), c.cov(0, 0), c.cov(0, 1), c.cov(1, 1),
+        c.yaw_mu, c.yaw_kappa);
   }
 }
 
@@ -129,51 +99,22 @@ const cli::Registrar reg{
       return [o](const cli::Context& ctx) {
         auto placed = cli::parse_placed(o->placed);
         auto store = cli::open_store(ctx.db_path, cli::Access::Read);
-        learner::CostmapEngine engine(store);
-        if (o->model.model != "thesis" && !o->key.storage) {
-          const learner::Key key = engine.resolve_key(o->key.filter());
-          learner::ArrangementEngine ae(store);
-          const learner::Arrangement* arr = ae.arrangement(key);
-          if (o->model.model == "arrangement" || (arr && !ae.resolve(*arr, o->type).empty())) {
-            auto am = ae.query(key, o->type, cli::parse_placed_poses(o->placed));
-            learner::Costmap tmp;
-            tmp.type = am.type;
-            tmp.key = key;
-            tmp.components = am.components;
-            tmp.surface_box = ae.surface_box(key);
-            const bool need_grid = o->json || !o->png.empty() || !o->svg.empty();
-            learner::Grid grid;
-            if (need_grid && !am.components.empty()) {
-              grid = learner::make_grid(tmp, o->resolution, learner::kArrangementNegligible);
-              learner::mask_grid(grid, am.components, am.footprint, am.keepout);
-            }
-            learner::RenderOptions ro;
-            ro.samples = o->samples;
-            ro.seed = o->seed;
-            if (!o->png.empty()) learner::render_png(tmp, grid, o->png, ro);
-            if (!o->svg.empty()) learner::render_svg(tmp, grid, o->svg, ro);
-            if (o->json)
-              fmt::print("{}\n", json_arrangement(am, key, need_grid ? &grid : nullptr));
-            else
-              print_arrangement(am, key);
-            return 0;
-          }
-        }
-        learner::CostmapQuery q{o->type, engine.resolve_key(o->key.filter()), o->key.role(),
-                                std::move(placed), learner::parse_weights(o->weights)};
-        auto cm = engine.query(q);
+        learner::PlacementEngine engine(store);
+        const auto a = engine.query({o->type, engine.resolve_key(o->key.filter()), o->key.role(),
+                                     std::move(placed), o->model.choice(),
+                                     learner::parse_weights(o->weights)});
         const bool need_grid = o->json || !o->png.empty() || !o->svg.empty();
         learner::Grid grid;
-        if (need_grid) grid = learner::make_grid(cm, o->resolution);
+        if (need_grid) grid = learner::make_grid(a, o->resolution);
         learner::RenderOptions ro;
         ro.samples = o->samples;
         ro.seed = o->seed;
-        if (!o->png.empty()) learner::render_png(cm, grid, o->png, ro);
-        if (!o->svg.empty()) learner::render_svg(cm, grid, o->svg, ro);
+        if (!o->png.empty()) learner::render_png(a, grid, o->png, ro);
+        if (!o->svg.empty()) learner::render_svg(a, grid, o->svg, ro);
         if (o->json)
-          fmt::print("{}\n", cli::json_costmap(cm, &grid));
+          fmt::print("{}\n", cli::json_answer(a, need_grid ? &grid : nullptr));
         else
-          print_table(cm);
+          print_answer(a);
         return 0;
       };
     }};

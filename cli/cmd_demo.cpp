@@ -267,7 +267,7 @@ int run(const Options& o) {
       engine.query({"spoon", key, learner::Role::Destination, {bowl}, learner::Weights::Learned});
   fmt::print(
       "4. query:    where does the spoon go, with a bowl at ({:.3f}, {:.3f})?  [{:.3f} s]\n"
-      "   (the same as: placekb --db {} costmap spoon --placed bowl:{},{})\n",
+      "   (the same as: placekb --db {} costmap spoon --placed bowl:{},{} --model thesis)\n",
       bowl.x, bowl.y, sw.lap(), db.string(), bowl.x, bowl.y);
   std::string rule = learner::rule_name(cm.rule);
   if (cm.rule == learner::CostmapRule::Relation) rule += " via " + cm.anchor;
@@ -286,7 +286,7 @@ int run(const Options& o) {
   const auto grid = learner::make_grid(cm);
   learner::RenderOptions ro;
   ro.seed = o.seed;
-  learner::render_png(cm, grid, png.string(), ro);
+  learner::render_png(learner::thesis_answer(cm), grid, png.string(), ro);
   fmt::print("5. picture:  {} ({} x {} cells of {} m)  [{:.2f} s]\n", png.string(), grid.cols,
              grid.rows, grid.resolution, sw.lap());
   fmt::print("   try: placekb --db {} evaluate\n", db.string());

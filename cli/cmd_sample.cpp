@@ -15,8 +15,7 @@
 #include "cli/costmap_options.h"
 #include "cli/validators.h"
 #include "db/store.h"
-#include "learner/arrangement.h"
-#include "learner/costmap.h"
+#include "learner/placement_query.h"
 #include "learner/sampling.h"
 
 namespace {
@@ -51,47 +50,34 @@ const cli::Registrar reg{
       return [o](const cli::Context& ctx) {
         auto placed = cli::parse_placed(o->placed);
         auto store = cli::open_store(ctx.db_path, cli::Access::Read);
-        learner::CostmapEngine engine(store);
+        learner::PlacementEngine engine(store);
         const learner::Key key = engine.resolve_key(o->key.filter());
+        const auto a = engine.query({o->type, key, o->key.role(), std::move(placed),
+                                     o->model.choice(), learner::parse_weights(o->weights)});
+        const learner::TypeResolution& resolution = a.resolution;
+        const learner::Role role = a.role;
+        const std::string model = learner::model_name(a.model);
         std::vector<learner::Pose> poses;
-        learner::TypeResolution resolution;
-        learner::Role role = o->key.role();
-        std::string model = "thesis";
-        learner::ArrangementEngine ae(store);
-        const learner::Arrangement* arr =
-            o->model.model == "thesis" || o->key.storage ? nullptr : ae.arrangement(key);
-        if (o->model.model == "arrangement" ||
-            (o->model.model == "auto" && arr && !ae.resolve(*arr, o->type).empty())) {
-          auto am = ae.query(key, o->type, cli::parse_placed_poses(o->placed));
-          model = "arrangement";
-          resolution = {o->type, am.type, {am.type}};
+        if (a.components.empty()) {
+          fmt::print(stderr, "empty costmap for {}: no {} is left\n", a.type,
+                     a.has_keepout ? "seat" : "component");
+        } else {
           learner::Sampler smp(o->seed);
-          for (int64_t i = 0; i < o->n && !am.components.empty(); ++i) {
-            auto p = learner::sample_avoiding(am.components, am.footprint, am.keepout, smp);
-            if (!p) {
+          for (int64_t i = 0; i < o->n; ++i) {
+            auto p = learner::sample_pose(a, smp);
+            if (!p) {  // only a keep-out leaves no room
               fmt::print(stderr, "no pose for {} avoids the placed objects after {} tries\n",
-                         am.type, learner::kMaxTries);
+                         a.type, learner::kMaxTries);
               break;
             }
             poses.push_back(*p);
           }
-          if (am.components.empty())
-            fmt::print(stderr, "empty costmap for {}: no seat is left\n", am.type);
-        } else {
-          auto cm = engine.query(
-              {o->type, key, o->key.role(), std::move(placed), learner::parse_weights(o->weights)});
-          resolution = cm.resolution;
-          role = cm.role;
-          if (cm.components.empty())
-            fmt::print(stderr, "empty costmap for {}: no component is left\n", cm.type);
-          else
-            poses = learner::sample_poses(cm.components, static_cast<size_t>(o->n), o->seed);
         }
         if (o->json) {
-          std::string out = fmt::format(
-              R"({{"type":{},{},"key":{},"role":"{}","model":"{}","poses":[)",
-              cli::json_string(resolution.type), cli::json_resolution(resolution),
-              cli::json_key(key), learner::role_name(role), model);
+          std::string out =
+              fmt::format(R"({{"type":{},{},"key":{},"role":"{}","model":"{}","poses":[)",
+                          cli::json_string(resolution.type), cli::json_resolution(resolution),
+                          cli::json_key(key), learner::role_name(role), model);
           for (size_t i = 0; i < poses.size(); ++i)
             out += fmt::format(R"({}{{"x":{},"y":{},"yaw":{}}})", i ? "," : "", poses[i].x,
                                poses[i].y, poses[i].yaw);

@@ -17,6 +17,7 @@
 #include "learner/arrangement.h"
 #include "learner/costmap.h"
 #include "learner/grid.h"
+#include "learner/placement_query.h"
 
 namespace placekb::cli {
 
@@ -49,10 +50,8 @@ inline double parse_coordinate(const std::string& s, const std::string& whole) {
 }
 
 // "BowlLarge:-0.75,1.06" -> {BowlLarge, -0.75, 1.06}; "SpoonSoup:-0.6,1.2,1.57" also
-// gives the yaw (*yaw, when asked for; the thesis model ignores it). Error(Usage) when
-// malformed or not finite.
-inline learner::PlacedObject parse_placed(const std::string& s,
-                                          std::optional<double>* yaw = nullptr) {
+// gives the yaw (the thesis model ignores it). Error(Usage) when malformed or not finite.
+inline learner::PlacedInput parse_placed(const std::string& s) {
   const auto colon = s.rfind(':');
   if (colon == std::string::npos || colon == 0)
     throw Error(Error::Kind::Usage, fmt::format("--placed {}: expected TYPE:X,Y[,YAW]", s));
@@ -65,18 +64,24 @@ inline learner::PlacedObject parse_placed(const std::string& s,
     w = parse_coordinate(xy.substr(second + 1), s);
     xy = xy.substr(0, second);
   }
-  learner::PlacedObject p{s.substr(0, colon), parse_coordinate(xy.substr(0, comma), s),
-                          parse_coordinate(xy.substr(comma + 1), s)};
+  learner::PlacedInput p{s.substr(0, colon), parse_coordinate(xy.substr(0, comma), s),
+                         parse_coordinate(xy.substr(comma + 1), s), w};
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || (w && !std::isfinite(*w)))
     throw Error(Error::Kind::Usage, fmt::format("--placed {}: coordinates must be finite", s));
-  if (yaw) *yaw = w;
   return p;
+}
+
+inline std::vector<learner::PlacedInput> parse_placed(const std::vector<std::string>& v) {
+  std::vector<learner::PlacedInput> out;
+  for (const auto& s : v) out.push_back(parse_placed(s));
+  return out;
 }
 
 // --model thesis|arrangement (default: arrangement where it is learned for the key and
 // the type, SPEC §8).
 struct ModelOption {
   std::string model = "auto";
+  learner::ModelChoice choice() const { return learner::parse_model_choice(model); }
   void add(CLI::App& sub) {
     sub.add_option("--model", model,
                    "thesis (SPEC 5) or arrangement (SPEC 8; the default once learned)")
@@ -84,26 +89,10 @@ struct ModelOption {
   }
 };
 
-inline std::vector<learner::PlacedPose> parse_placed_poses(const std::vector<std::string>& v) {
-  std::vector<learner::PlacedPose> out;
-  for (const auto& s : v) {
-    std::optional<double> yaw;
-    auto p = parse_placed(s, &yaw);
-    out.push_back({p.type, p.x, p.y, yaw});
-  }
-  return out;
-}
-
 inline std::string json_footprint(const learner::Footprint& f) {
   if (f.shape == learner::Footprint::Shape::Circle)
     return fmt::format(R"({{"shape":"circle","diameter":{}}})", f.length);
   return fmt::format(R"({{"shape":"box","length":{},"width":{}}})", f.length, f.width);
-}
-
-inline std::vector<learner::PlacedObject> parse_placed(const std::vector<std::string>& v) {
-  std::vector<learner::PlacedObject> out;
-  for (const auto& s : v) out.push_back(parse_placed(s));
-  return out;
 }
 
 // Which VR type the queried name stood for: "GlassRound", or "cup -> GlassRound (the one of
@@ -140,24 +129,52 @@ inline std::string json_component(const learner::Component& c) {
       c.yaw_kappa, c.yaw_var, c.n);
 }
 
-// The whole costmap; grid is omitted (null) when not given.
-inline std::string json_costmap(const learner::Costmap& cm, const learner::Grid* grid) {
-  std::string out =
-      fmt::format(R"({{"type":{},{},"key":{},"role":"{}","surface":{},"rule":"{}","anchor":{},)",
-                  json_string(cm.type), json_resolution(cm.resolution), json_key(cm.key),
-                  learner::role_name(cm.role), cm.surface ? json_string(*cm.surface) : "null",
-                  learner::rule_name(cm.rule), cm.anchor.empty() ? "null" : json_string(cm.anchor));
+inline std::string json_placed(const learner::PlacedInput& p) {
+  return fmt::format(R"({{"type":{},"x":{},"y":{},"yaw":{}}})", json_string(p.type), p.x, p.y,
+                     p.yaw ? fmt::format("{}", *p.yaw) : "null");
+}
+
+// The whole answer of either model; grid is omitted (null) when not given. The
+// arrangement's answer adds "footprint", "keepout" and "seats" (per component), and its
+// placed objects carry the "seat" that explains them where the thesis's carry the
+// component they "cover".
+inline std::string json_answer(const learner::PlacementAnswer& a, const learner::Grid* grid) {
+  const bool arr = a.model == learner::AnsweringModel::Arrangement;
+  std::string out = fmt::format(
+      R"({{"type":{},{},"key":{},"role":"{}","model":"{}","surface":{},"rule":{},"anchor":{},)",
+      json_string(a.type), json_resolution(a.resolution), json_key(a.key),
+      learner::role_name(a.role), learner::model_name(a.model),
+      a.surface ? json_string(*a.surface) : "null", json_string(a.rule),
+      a.anchor.empty() ? "null" : json_string(a.anchor));
   out += "\"placed\":[";
-  for (size_t i = 0; i < cm.placed.size(); ++i) {
-    const auto& p = cm.placed[i];
-    out += fmt::format(R"({}{{"type":{},"x":{},"y":{},"covers":{}}})", i ? "," : "",
-                       json_string(p.type), p.x, p.y, p.covers);
+  for (size_t i = 0; i < a.placed.size(); ++i) {
+    const auto& p = a.placed[i];
+    std::string s = json_placed({p.type, p.x, p.y, p.yaw});
+    s.pop_back();
+    out += fmt::format(R"({}{},"{}":{}}})", i ? "," : "", s, arr ? "seat" : "covers", p.covers);
   }
   out += "],\"ignored\":[";
-  for (size_t i = 0; i < cm.ignored.size(); ++i) out += (i ? "," : "") + json_string(cm.ignored[i]);
-  out += "],\"components\":[";
-  for (size_t i = 0; i < cm.components.size(); ++i)
-    out += (i ? "," : "") + json_component(cm.components[i]);
+  for (size_t i = 0; i < a.ignored.size(); ++i) out += (i ? "," : "") + json_placed(a.ignored[i]);
+  out += "],";
+  if (a.has_keepout) {
+    out += "\"footprint\":" + json_footprint(a.footprint) + ",\"keepout\":[";
+    for (size_t i = 0; i < a.keepout.size(); ++i) {
+      const auto& k = a.keepout[i];
+      std::string s = json_placed({k.type, k.x, k.y, k.yaw});
+      s.pop_back();
+      out += fmt::format(R"({}{},"footprint":{}}})", i ? "," : "", s, json_footprint(k.footprint));
+    }
+    out += "],";
+  }
+  if (arr) {
+    out += "\"seats\":[";
+    for (size_t i = 0; i < a.seat_of.size(); ++i)
+      out += fmt::format("{}{}", i ? "," : "", a.seat_of[i]);
+    out += "],";
+  }
+  out += "\"components\":[";
+  for (size_t i = 0; i < a.components.size(); ++i)
+    out += (i ? "," : "") + json_component(a.components[i]);
   out += "],\"grid\":";
   if (!grid) {
     out += "null";

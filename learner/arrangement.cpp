@@ -1162,12 +1162,15 @@ ArrangementCostmap arrangement_costmap(const Arrangement& a, const std::string& 
       const double l = lse(lp);
       if (d2 <= kChi2Explained && l > bs) best = static_cast<int>(s), bs = l;
     }
-    if (best < 0)
+    if (best < 0) {
       cm.ignored.push_back(p);
-    else if (!pm->table)
-      occ[static_cast<size_t>(best)].push_back(&p);
+      continue;
+    }
+    cm.explained.push_back({p, pm->table ? -1 : best});
+    if (!pm->table) occ[static_cast<size_t>(best)].push_back(&p);
   }
-  auto add = [&](double w, const V2& mean, const M2& cov, double yaw_mu, double kappa, int seat) {
+  auto add = [&](double w, const V2& mean, const M2& cov, double yaw_mu, double kappa, int seat,
+                 const std::string& anchor = {}) {
     Component c;
     c.index = static_cast<int>(cm.components.size());
     c.weight = w;
@@ -1177,6 +1180,7 @@ ArrangementCostmap arrangement_costmap(const Arrangement& a, const std::string& 
     c.yaw_kappa = kappa;
     cm.components.push_back(c);
     cm.seat_of.push_back(seat);
+    cm.anchor_of.push_back(anchor);
   };
   if (rm->table) {
     cm.rule = "table";
@@ -1214,7 +1218,7 @@ ArrangementCostmap arrangement_costmap(const Arrangement& a, const std::string& 
         const V2 xa(anchor->x, anchor->y);
         for (const auto& c : best->components)
           add(ws * c.weight, xa + R.transpose() * c.mean, R.transpose() * c.cov * R,
-              seat.facing + c.yaw_mu, c.yaw_kappa, static_cast<int>(s));
+              seat.facing + c.yaw_mu, c.yaw_kappa, static_cast<int>(s), anchor->type);
       }
     }
   }

@@ -168,6 +168,14 @@ struct ArrangementCostmap {
   std::vector<Keepout> keepout;       // every placed object
   std::vector<PlacedPose> ignored;    // placed objects that no seat explains
   std::string rule;                   // "started", "empty seats", "table", "full"
+  // Per component: the placed type whose offset it follows ("" for the seat's own model).
+  std::vector<std::string> anchor_of;
+  // The placed objects a seat explains, in their order, with that seat (-1: table level).
+  struct Explained {
+    PlacedPose placed;
+    int seat = -1;
+  };
+  std::vector<Explained> explained;
 };
 
 // The costmap of o given the placed objects: the seats that hold placed objects and lack

@@ -341,7 +341,7 @@ size_t nearest_seat(const std::vector<SeatTruth>& seats, const Pose& p) {
   return best;
 }
 
-SimReport simulate(const db::Store& store, CostmapEngine& engine, const Key& key,
+SimReport simulate(const db::Store& store, PlacementEngine& engine, const Key& key,
                    const EvalOptions& o) {
   SimReport r;
   r.runs = o.runs;
@@ -349,7 +349,8 @@ SimReport simulate(const db::Store& store, CostmapEngine& engine, const Key& key
   r.objects = o.objects;
 
   // The table: the bowl's destination surface box, else the placements' box.
-  const Costmap bowls = engine.query({o.bowl, key, Role::Destination, {}, Weights::Learned});
+  const Costmap bowls =
+      engine.thesis().query({o.bowl, key, Role::Destination, {}, Weights::Learned});
   const Rows rows = key_rows(store, key);
   const auto dest = destination_surfaces(rows);
   const SurfaceBoxes boxes = surface_boxes(store, key, rows, dest);
@@ -377,7 +378,7 @@ SimReport simulate(const db::Store& store, CostmapEngine& engine, const Key& key
   for (int run = 0; run < o.runs; ++run) {
     check_interrupt();  // SIGINT/SIGTERM in the CLI (base/interrupt.h)
     sampler.seed(o.seed + static_cast<uint64_t>(run));
-    const auto plan = plan_table(engine, key, o.seats, o.objects, sampler);
+    const auto plan = plan_table(engine, key, o.seats, o.objects, sampler, ModelChoice::Thesis);
     std::vector<const PlannedObject*> placed;
     for (const auto& p : plan) {
       ++r.requested;
@@ -423,69 +424,27 @@ SimReport simulate(const db::Store& store, CostmapEngine& engine, const Key& key
 
 // ---- public ----------------------------------------------------------------------
 
-std::vector<PlannedObject> plan_table(CostmapEngine& engine, const Key& key, int seats,
-                                      const std::vector<std::string>& objects, Sampler& sampler) {
+std::vector<PlannedObject> plan_table(PlacementEngine& engine, const Key& key, int seats,
+                                      const std::vector<std::string>& objects, Sampler& sampler,
+                                      ModelChoice model) {
   std::vector<PlannedObject> out;
-  std::vector<PlacedObject> placed;
+  std::vector<PlacedInput> placed;
   for (int round = 0; round < seats; ++round) {
     for (const std::string& name : objects) {
       PlannedObject po;
       po.round = round;
       po.name = name;
       try {
-        const Costmap cm = engine.query({name, key, Role::Destination, placed, Weights::Learned});
-        po.type = cm.type;
-        po.rule = cm.rule;
-        if (!cm.components.empty()) {
-          po.pose = sampler.sample(cm.components);
+        const PlacementAnswer a =
+            engine.query({name, key, Role::Destination, placed, model, Weights::Learned});
+        po.type = a.type;
+        po.rule = a.rule;
+        po.arrangement = a.model == AnsweringModel::Arrangement;
+        if (auto p = sample_pose(a, sampler)) {
+          po.pose = *p;
           po.placed = true;
-          placed.push_back({name, po.pose.x, po.pose.y});
+          placed.push_back({name, p->x, p->y, p->yaw});
         }
-      } catch (const Error& e) {
-        if (e.kind() != Error::Kind::NotFound) throw;
-      }
-      out.push_back(std::move(po));
-    }
-  }
-  return out;
-}
-
-std::vector<PlannedObject> plan_table_default(CostmapEngine& engine, ArrangementEngine& arr,
-                                              const Key& key, int seats,
-                                              const std::vector<std::string>& objects,
-                                              Sampler& sampler) {
-  std::vector<PlannedObject> out;
-  std::vector<PlacedPose> placed;
-  const Arrangement* a = arr.arrangement(key);
-  for (int round = 0; round < seats; ++round) {
-    for (const std::string& name : objects) {
-      PlannedObject po;
-      po.round = round;
-      po.name = name;
-      try {
-        if (a && !arr.resolve(*a, name).empty()) {
-          const ArrangementCostmap cm = arr.query(key, name, placed);
-          po.type = cm.type;
-          po.arrangement = true;
-          po.rule = cm.components.empty() ? CostmapRule::Empty : CostmapRule::Relation;
-          if (!cm.components.empty()) {
-            if (auto p = sample_avoiding(cm.components, cm.footprint, cm.keepout, sampler)) {
-              po.pose = *p;
-              po.placed = true;
-            }
-          }
-        } else {
-          std::vector<PlacedObject> pl;
-          for (const auto& p : placed) pl.push_back({p.type, p.x, p.y});
-          const Costmap cm = engine.query({name, key, Role::Destination, pl, Weights::Learned});
-          po.type = cm.type;
-          po.rule = cm.rule;
-          if (!cm.components.empty()) {
-            po.pose = sampler.sample(cm.components);
-            po.placed = true;
-          }
-        }
-        if (po.placed) placed.push_back({name, po.pose.x, po.pose.y, po.pose.yaw});
       } catch (const Error& e) {
         if (e.kind() != Error::Kind::NotFound) throw;
       }
@@ -564,10 +523,10 @@ Eigen::Vector2d nearest_clear(const Footprint& f, const Eigen::Vector2d& goal, d
   return out;
 }
 
-ArrangementReport simulate_arrangement(const db::Store& store, CostmapEngine& engine,
+ArrangementReport simulate_arrangement(const db::Store& store, PlacementEngine& engine,
                                        const Key& key, const EvalOptions& o, const Box& table) {
   ArrangementReport rep;
-  ArrangementEngine arr(store);
+  ArrangementEngine& arr = engine.arrangement();
   const Arrangement* a = arr.arrangement(key);
   if (!a) return rep;
   rep.learned_seats = static_cast<int>(a->seats.size());
@@ -629,7 +588,7 @@ ArrangementReport simulate_arrangement(const db::Store& store, CostmapEngine& en
     sim.runs = o.runs;
     for (int run = 0; run < o.runs; ++run) {
       sampler.seed(o.seed + static_cast<uint64_t>(run));
-      const auto plan = plan_table_default(engine, arr, key, seats, o.objects, sampler);
+      const auto plan = plan_table(engine, key, seats, o.objects, sampler, ModelChoice::Default);
       std::vector<const PlannedObject*> placed;
       for (const auto& p : plan) {
         ++sim.requested;
@@ -716,7 +675,7 @@ EvalReport evaluate(const db::Store& store, const EvalOptions& o) {
     throw Error(Error::Kind::InvalidArgument, "the spoon tolerance must be positive");
   EvalReport r;
   if (o.simulate) {
-    CostmapEngine engine(store);
+    PlacementEngine engine(store);
     r.key = engine.resolve_key(o.key);
     r.sim = simulate(store, engine, r.key, o);
     if (o.arrangement) r.arrangement = simulate_arrangement(store, engine, r.key, o, r.sim->table);

@@ -15,8 +15,8 @@
 //     that fold. The baseline is a uniform density over the table: -ln(area of B), where
 //     B is the surface's box (the `surfaces` row) grown to contain every scored point, or,
 //     without a surfaces row, the bounding box of the scored points on that surface.
-// (b) Table-setting simulation: `runs` runs of plan_table (the logic of
-//     examples/set_table.pl) for `seats` seats, run r seeded with seed + r, measuring:
+// (b) Table-setting simulation: `runs` runs of plan_table with the thesis model (the
+//     logic of examples/set_table.pl) for `seats` seats, run r seeded with seed + r, measuring:
 //     - the share of sampled poses whose position lies inside the table box (the
 //       costmap's surface box, else the box of (a));
 //     - the share of spoons that lie within `spoon_tolerance` to the right of a bowl at
@@ -43,6 +43,7 @@
 #include "learner/costmap.h"
 #include "learner/footprint.h"
 #include "learner/learn.h"
+#include "learner/placement_query.h"
 #include "learner/sampling.h"
 
 namespace placekb::learner {
@@ -53,27 +54,23 @@ struct PlannedObject {
   int round = 0;        // 0-based seat round of the planner
   std::string name;     // as requested (an alias such as "spoon")
   std::string type;     // the resolved VR type ("" when the type has no model)
-  bool placed = false;  // false: empty costmap (or no model), nothing sampled
-  CostmapRule rule = CostmapRule::Empty;
+  bool placed = false;  // false: empty costmap, no model, or no room left; nothing sampled
+  std::string rule;     // the answer's rule (PlacementAnswer::rule), "" without an answer
   Pose pose;
   bool arrangement = false;  // answered by the arrangement model
 };
 
-// The set_table logic: for round 0..seats-1 and each object name in order, query the
-// destination costmap of the name given every object placed so far (by its requested
-// name), sample one pose from its components with `sampler` and place it. An empty
-// costmap or an unknown type leaves the object unplaced and the planner goes on.
-std::vector<PlannedObject> plan_table(CostmapEngine& engine, const Key& key, int seats,
-                                      const std::vector<std::string>& objects, Sampler& sampler);
-
-// The set_table logic of examples/set_table.pl as it runs today: placement_costmap/3's
-// default model (the arrangement where it has a model of the name, else the thesis
-// model), placed objects with their sampled yaw, and costmap_sample/2's keep-out sampling
-// (a sample that finds no room leaves the object unplaced).
-std::vector<PlannedObject> plan_table_default(CostmapEngine& engine, ArrangementEngine& arr,
-                                              const Key& key, int seats,
-                                              const std::vector<std::string>& objects,
-                                              Sampler& sampler);
+// The set_table logic of examples/set_table.pl: for round 0..seats-1 and each object name
+// in order, query the destination costmap of the name under `model` given every object
+// placed so far (by its requested name, with its sampled yaw), draw one pose from the
+// answer with `sampler` (learner::sample_pose: the arrangement's avoid the keep-out) and
+// place it. An empty costmap, an unknown type or a draw that finds no room leaves the
+// object unplaced and the planner goes on. evaluate runs it with model Thesis (the
+// thesis's simulation) and Default (as set_table.pl runs: the arrangement where it has a
+// model of the name, else the thesis model).
+std::vector<PlannedObject> plan_table(PlacementEngine& engine, const Key& key, int seats,
+                                      const std::vector<std::string>& objects, Sampler& sampler,
+                                      ModelChoice model);
 
 // ---- evaluation ------------------------------------------------------------------
 
@@ -136,7 +133,8 @@ struct SimReport {
   double overlap_run_pct() const { return runs ? 100.0 * runs_with_overlap / runs : 0; }
 };
 
-// The arrangement model's simulation for one seat count: plan_table_default runs.
+// The arrangement model's simulation for one seat count: plan_table runs with the
+// default model.
 // Relative-correct: each object after the first at a round is judged against the first
 // (the bowl) of its round, in the frame facing into the table across the edge nearest
 // that bowl: on a CSV store (no episodes) only the spoon, against the offset the thesis

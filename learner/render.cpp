@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <numbers>
+#include <set>
 
 #include "base/dynlib.h"
 #include "learner/sampling.h"
@@ -64,7 +66,7 @@ const CairoApi& cairo() {
 }
 
 constexpr double kMargin = 30;    // px around the map
-constexpr double kLegendW = 300;  // px for the legend on the right
+constexpr double kLegendW = 340;  // px for the legend on the right
 constexpr double kMinMapH = 420;  // px: the legend needs room
 
 struct Rgb {
@@ -83,8 +85,23 @@ constexpr std::array<Rgb, 10> kPalette{{{0.12, 0.47, 0.71},
                                         {0.74, 0.74, 0.13},
                                         {0.09, 0.75, 0.81}}};
 
+// Past the base palette, hues step by the golden angle and lightness alternates, so that
+// no two indices share a colour however many types or components there are.
 Rgb palette(int i) {
-  return kPalette[static_cast<size_t>(i) % kPalette.size()];
+  if (i < 0) i = 0;
+  if (static_cast<size_t>(i) < kPalette.size()) return kPalette[static_cast<size_t>(i)];
+  const int j = i - static_cast<int>(kPalette.size());
+  const double h = std::fmod(0.07 + j * 0.381966, 1.0) * 6;  // sextant of the hue circle
+  const double v = j % 2 ? 0.55 : 0.80, sat = j % 3 == 2 ? 0.55 : 0.85;
+  const double c = v * sat, x = c * (1 - std::abs(std::fmod(h, 2.0) - 1)), m = v - c;
+  const int sx = static_cast<int>(h);
+  const Rgb rgb = sx == 0   ? Rgb{c, x, 0}
+                  : sx == 1 ? Rgb{x, c, 0}
+                  : sx == 2 ? Rgb{0, c, x}
+                  : sx == 3 ? Rgb{0, x, c}
+                  : sx == 4 ? Rgb{x, 0, c}
+                            : Rgb{c, 0, x};
+  return {rgb.r + m, rgb.g + m, rgb.b + m};
 }
 
 // A perceptual ramp (magma-like, from white through yellow and orange to dark purple)
@@ -111,7 +128,7 @@ struct Layout {
   double py(double y) const { return kMargin + (world.ymax - y) * s; }
 };
 
-Layout layout(const Costmap& cm, const Grid& grid, const RenderOptions& o) {
+Layout layout(const PlacementAnswer& cm, const Grid& grid, const RenderOptions& o) {
   Box w;
   bool any = false;
   auto add = [&](const Box& b) {
@@ -131,6 +148,10 @@ Layout layout(const Costmap& cm, const Grid& grid, const RenderOptions& o) {
   if (!cm.components.empty()) add(sigma_box(cm.components, 3));
   if (cm.surface_box) add(*cm.surface_box);
   for (const auto& p : cm.placed) add({p.x - 0.05, p.y - 0.05, p.x + 0.05, p.y + 0.05});
+  for (const auto& k : cm.keepout) {
+    const double r = 0.5 * std::hypot(k.footprint.length, k.footprint.width);
+    add({k.x - r, k.y - r, k.x + r, k.y + r});
+  }
   if (!any) w = {-0.5, -0.5, 0.5, 0.5};
   const double pad = 0.05;
   w = {w.xmin - pad, w.ymin - pad, w.xmax + pad, w.ymax + pad};
@@ -265,40 +286,159 @@ void draw_outline(cairo_t* cr, const Layout& l, const std::optional<Box>& box) {
   cairo().cairo_stroke(cr);
 }
 
-void draw(cairo_t* cr, const Costmap& cm, const Grid& g, const RenderOptions& o, const Layout& l) {
+// The path of a footprint at (x, y): a box along its yaw, or (no yaw: the circle the
+// keep-out tests, SPEC §8) a circle.
+void footprint_path(cairo_t* cr, const Layout& l, Footprint f, double x, double y,
+                    std::optional<double> yaw) {
+  if (!yaw) f = without_yaw(f);
+  cairo().cairo_new_path(cr);
+  if (f.shape == Footprint::Shape::Circle) {
+    cairo().cairo_arc(cr, l.px(x), l.py(y), 0.5 * f.length * l.s, 0, 2 * std::numbers::pi);
+    return;
+  }
+  cairo().cairo_save(cr);
+  cairo().cairo_translate(cr, l.px(x), l.py(y));
+  cairo().cairo_rotate(cr, -*yaw);  // device y points down
+  cairo().cairo_rectangle(cr, -0.5 * f.length * l.s, -0.5 * f.width * l.s, f.length * l.s,
+                          f.width * l.s);
+  cairo().cairo_restore(cr);
+}
+
+std::string footprint_text(const Footprint& f) {
+  if (f.shape == Footprint::Shape::Circle) return fmt::format("circle {:g} m", f.length);
+  return fmt::format("box {:g} x {:g} m", f.length, f.width);
+}
+
+// One colour per placed type, by name, taken after every component's colour so that a
+// placed object never looks like a component.
+std::map<std::string, Rgb> type_colours(const PlacementAnswer& a) {
+  std::set<std::string> types;
+  for (const auto& p : a.placed) types.insert(p.type);
+  for (const auto& k : a.keepout) types.insert(k.type);
+  int i = 0;
+  for (const auto& c : a.components) i = std::max(i, c.index + 1);
+  std::map<std::string, Rgb> out;
+  for (const auto& t : types) out[t] = palette(i++);
+  return out;
+}
+
+}  // namespace
+
+PictureText picture_text(const PlacementAnswer& a, const RenderOptions& o) {
+  PictureText t;
+  t.title = o.title.empty() ? fmt::format("{} ({})", a.type, role_name(a.role)) : o.title;
+  t.model = fmt::format("{} model", model_name(a.model));
+  t.key = fmt::format("{} / {} / {} / {}", a.key.kitchen, a.key.human, a.key.context, a.key.table);
+  t.rule = fmt::format("rule: {}{}   on: {}", a.rule, a.anchor.empty() ? "" : " via " + a.anchor,
+                       a.surface.value_or("?"));
+  const bool arr = a.model == AnsweringModel::Arrangement;
+  for (const auto& p : a.placed) {
+    std::string label = p.type;
+    if (arr) label += p.covers >= 0 ? fmt::format(" (seat {})", p.covers) : " (table)";
+    t.placed.push_back(std::move(label));
+  }
+  t.placed_count =
+      fmt::format("placed objects ({}){}", a.placed.size(),
+                  a.ignored.empty() ? "" : fmt::format(", {} ignored", a.ignored.size()));
+  return t;
+}
+
+namespace {
+
+bool negligible(const Component& c, double heaviest) {
+  return c.weight < kNegligibleShare * heaviest;
+}
+
+void draw(cairo_t* cr, const PlacementAnswer& cm, const Grid& g, const RenderOptions& o,
+          const Layout& l) {
   cairo().cairo_set_source_rgb(cr, 1, 1, 1);
   cairo().cairo_paint(cr);
+  const PictureText words = picture_text(cm, o);
+  const auto colours = type_colours(cm);
+  double heaviest = 0;
+  for (const auto& c : cm.components) heaviest = std::max(heaviest, c.weight);
 
   // Map frame: a light frame around the area, the heat map, the surface outline.
   draw_map_area(cr, l);
   draw_heat(cr, l, g);
   draw_outline(cr, l, cm.surface_box);
-  for (size_t i = 0; i < cm.components.size(); ++i)
-    draw_ellipses(cr, l, cm.components[i], palette(cm.components[i].index));
+
+  // The keep-out (arrangement): every placed object's footprint, shaded; the grid is 0
+  // where the new object would overlap one.
+  for (const auto& k : cm.keepout) {
+    const Rgb c = colours.at(k.type);
+    footprint_path(cr, l, k.footprint, k.x, k.y, k.yaw);
+    set(cr, c, 0.25);
+    cairo().cairo_fill(cr);
+    footprint_path(cr, l, k.footprint, k.x, k.y, k.yaw);
+    set(cr, c);
+    cairo().cairo_set_line_width(cr, 1.5);
+    cairo().cairo_stroke(cr);
+  }
+  // The thesis model keeps no keep-out: its placed objects' footprints are outlines only.
+  if (!cm.has_keepout) {
+    const double dash[] = {4, 3};
+    for (const auto& p : cm.placed) {
+      footprint_path(cr, l, p.footprint, p.x, p.y, p.yaw);
+      set(cr, colours.at(p.type), 0.8);
+      cairo().cairo_set_line_width(cr, 1.2);
+      cairo().cairo_set_dash(cr, dash, 2, 0);
+      cairo().cairo_stroke(cr);
+    }
+    cairo().cairo_set_dash(cr, nullptr, 0, 0);
+  }
+
+  for (const auto& c : cm.components) {
+    if (negligible(c, heaviest)) {
+      // Only where it is: a small dotted ring, so it is not mistaken for a place.
+      const double dot[] = {1.5, 2.5};
+      set(cr, palette(c.index), 0.7);
+      cairo().cairo_set_line_width(cr, 1);
+      cairo().cairo_set_dash(cr, dot, 2, 0);
+      cairo().cairo_new_path(cr);
+      cairo().cairo_arc(cr, l.px(c.mean.x()), l.py(c.mean.y()), 5, 0, 2 * std::numbers::pi);
+      cairo().cairo_stroke(cr);
+      cairo().cairo_set_dash(cr, nullptr, 0, 0);
+      continue;
+    }
+    draw_ellipses(cr, l, c, palette(c.index));
+  }
 
   if (!cm.components.empty() && o.samples > 0) {
     Sampler sampler(o.seed);
     cairo().cairo_set_source_rgba(cr, 0.05, 0.2, 0.55, 0.9);
     cairo().cairo_set_line_width(cr, 1.5);
     for (int i = 0; i < o.samples; ++i) {
-      const Pose p = sampler.sample(cm.components);
+      const auto p = sample_pose(cm, sampler);
+      if (!p) break;
       cairo().cairo_new_path(cr);
-      cairo().cairo_arc(cr, l.px(p.x), l.py(p.y), 2, 0, 2 * std::numbers::pi);
+      cairo().cairo_arc(cr, l.px(p->x), l.py(p->y), 2, 0, 2 * std::numbers::pi);
       cairo().cairo_fill(cr);
-      arrow(cr, l.px(p.x), l.py(p.y), p.yaw, 0.06 * l.s);
+      arrow(cr, l.px(p->x), l.py(p->y), p->yaw, 0.06 * l.s);
     }
   }
 
-  for (const auto& p : cm.placed) {
-    const double x = l.px(p.x), y = l.py(p.y), r = 7;
-    cairo().cairo_set_source_rgb(cr, 0, 0, 0);
+  auto cross = [&](double x, double y, double r) {
     cairo().cairo_set_line_width(cr, 3);
     cairo().cairo_move_to(cr, x - r, y - r);
     cairo().cairo_line_to(cr, x + r, y + r);
     cairo().cairo_move_to(cr, x - r, y + r);
     cairo().cairo_line_to(cr, x + r, y - r);
     cairo().cairo_stroke(cr);
-    text(cr, x + r + 3, y + 4, p.type, 11);
+  };
+  for (size_t i = 0; i < cm.placed.size(); ++i) {
+    const auto& p = cm.placed[i];
+    const double x = l.px(p.x), y = l.py(p.y), r = 7;
+    set(cr, colours.at(p.type));
+    cross(x, y, r);
+    cairo().cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, x + r + 3, y + 4, words.placed[i], 11);
+  }
+  for (const auto& p : cm.ignored) {
+    const double x = l.px(p.x), y = l.py(p.y);
+    cairo().cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
+    cross(x, y, 5);
+    text(cr, x + 9, y + 4, p.type + " (ignored)", 10);
   }
 
   // Axes ticks every 0.5 m along the map's lower and left edges.
@@ -320,16 +460,13 @@ void draw(cairo_t* cr, const Costmap& cm, const Grid& g, const RenderOptions& o,
   // Legend.
   double lx = kMargin * 2 + l.map_w, ly = kMargin + 6;
   cairo().cairo_set_source_rgb(cr, 0, 0, 0);
-  text(cr, lx, ly, o.title.empty() ? fmt::format("{} ({})", cm.type, role_name(cm.role)) : o.title,
-       15, true);
+  text(cr, lx, ly, words.title, 15, true);
   ly += 18;
-  text(cr, lx, ly,
-       fmt::format("{} / {} / {} / {}", cm.key.kitchen, cm.key.human, cm.key.context, cm.key.table),
-       10);
+  text(cr, lx, ly, words.model, 11);
+  ly += 15;
+  text(cr, lx, ly, words.key, 10);
   ly += 16;
-  std::string rule = rule_name(cm.rule);
-  if (cm.rule == CostmapRule::Relation) rule += " via " + cm.anchor;
-  text(cr, lx, ly, fmt::format("rule: {}   on: {}", rule, cm.surface.value_or("?")), 11);
+  text(cr, lx, ly, words.rule, 11);
   ly += 24;
   // Colour bar.
   for (int i = 0; i < 200; ++i) {
@@ -343,44 +480,86 @@ void draw(cairo_t* cr, const Costmap& cm, const Grid& g, const RenderOptions& o,
   cairo().cairo_stroke(cr);
   text(cr, lx - 3, ly + 24, "0", 10);
   text(cr, lx + 197, ly + 24, "1", 10);
-  text(cr, lx, ly + 40, fmt::format("density / max, {:g} m cells", g.resolution), 10);
+  text(cr, lx, ly + 40,
+       fmt::format("density / max, {:g} m cells{}", g.resolution,
+                   cm.has_keepout ? ", keep-out masked" : ""),
+       10);
   ly += 62;
   if (cm.components.empty()) {
     text(cr, lx, ly, "empty costmap: nothing left", 12, true);
     ly += 18;
   }
-  for (const auto& c : cm.components) {
+  // Room for the lines below the component list: marks, placed types, keep-out.
+  const double reserved = 100 + 15.0 * static_cast<double>(colours.size());
+  size_t shown = 0;
+  for (size_t i = 0; i < cm.components.size(); ++i) {
+    if (ly > l.height - reserved) break;
+    const auto& c = cm.components[i];
     legend_swatch(cr, lx, ly, palette(c.index));
     cairo().cairo_set_source_rgb(cr, 0, 0, 0);
+    std::string seat;
+    if (i < cm.seat_of.size())
+      seat = cm.seat_of[i] < 0 ? "table  " : fmt::format("seat {}  ", cm.seat_of[i]);
     text(cr, lx + 20, ly,
-         fmt::format("#{}  w {:.3f}  ({:.3f}, {:.3f})  yaw {:.2f}", c.index, c.weight, c.mean.x(),
-                     c.mean.y(), c.yaw_mu),
+         fmt::format("#{}  {}w {:.3f}  ({:.3f}, {:.3f})  yaw {:.2f}{}", c.index, seat, c.weight,
+                     c.mean.x(), c.mean.y(), c.yaw_mu,
+                     negligible(c, heaviest) ? "  negligible" : ""),
          10);
     ly += 16;
-    if (ly > l.height - 110) break;
+    ++shown;
+  }
+  if (shown < cm.components.size()) {
+    text(cr, lx + 20, ly, fmt::format("... {} more", cm.components.size() - shown), 10);
+    ly += 16;
   }
   ly += 8;
   cairo().cairo_set_source_rgb(cr, 0, 0, 0);
-  text(cr, lx, ly, "ellipses: 1, 2, 3 sigma (dashed)", 10);
+  text(cr, lx, ly,
+       fmt::format("ellipses: 1, 2, 3 sigma; dotted ring: w < {:g} x the top", kNegligibleShare),
+       10);
   ly += 15;
   cairo().cairo_set_source_rgba(cr, 0.05, 0.2, 0.55, 0.9);
   cairo().cairo_set_line_width(cr, 1.5);
   arrow(cr, lx + 2, ly - 4, 0, 14);
   cairo().cairo_set_source_rgb(cr, 0, 0, 0);
-  text(cr, lx + 22, ly, fmt::format("{} sampled poses (seed {})", o.samples, o.seed), 10);
+  text(cr, lx + 22, ly,
+       fmt::format("{} sampled poses (seed {}){}", o.samples, o.seed,
+                   cm.has_keepout ? ", avoiding the keep-out" : ""),
+       10);
   ly += 15;
-  cairo().cairo_set_line_width(cr, 2.5);
-  cairo().cairo_move_to(cr, lx + 2, ly - 8);
-  cairo().cairo_line_to(cr, lx + 12, ly + 1);
-  cairo().cairo_move_to(cr, lx + 2, ly + 1);
-  cairo().cairo_line_to(cr, lx + 12, ly - 8);
-  cairo().cairo_stroke(cr);
-  text(cr, lx + 22, ly, fmt::format("placed objects ({})", cm.placed.size()), 10);
+  text(cr, lx, ly + 2, words.placed_count, 10);
+  ly += 17;
+  for (const auto& [type, c] : colours) {
+    set(cr, c);
+    cairo().cairo_set_line_width(cr, 2.5);
+    cairo().cairo_move_to(cr, lx + 2, ly - 8);
+    cairo().cairo_line_to(cr, lx + 12, ly + 1);
+    cairo().cairo_move_to(cr, lx + 2, ly + 1);
+    cairo().cairo_line_to(cr, lx + 12, ly - 8);
+    cairo().cairo_stroke(cr);
+    cairo().cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, lx + 22, ly, type, 10);
+    ly += 15;
+  }
+  if (cm.has_keepout) {
+    set(cr, {0.4, 0.4, 0.4}, 0.35);
+    cairo().cairo_rectangle(cr, lx + 1, ly - 9, 12, 10);
+    cairo().cairo_fill(cr);
+    cairo().cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, lx + 22, ly,
+         fmt::format("keep-out: {} footprints; own {}", cm.keepout.size(),
+                     footprint_text(cm.footprint)),
+         10);
+  } else {
+    text(cr, lx + 22, ly, "dashed: placed footprints (no keep-out in this model)", 10);
+  }
   ly += 15;
   if (cm.surface_box) {
+    cairo().cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
     cairo().cairo_set_line_width(cr, 2.5);
     cairo().cairo_rectangle(cr, lx + 1, ly - 9, 12, 10);
     cairo().cairo_stroke(cr);
+    cairo().cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, lx + 22, ly, fmt::format("{} outline", cm.surface.value_or("surface")), 10);
   }
 }
@@ -421,12 +600,12 @@ void write_picture(const Layout& l, const std::string& path, bool svg, Draw&& dr
 
 // The seat picture's map area: everything its table, seats and components cover.
 Layout seat_layout(const SeatPicture& pic) {
-  Costmap cm;
+  PlacementAnswer cm;
   for (const auto& t : pic.types)
     cm.components.insert(cm.components.end(), t.components.begin(), t.components.end());
   cm.surface_box = pic.table;
   for (const auto& s : pic.seats) {
-    Costmap::Placed p;
+    PlacementAnswer::Placed p;
     p.x = s.x;
     p.y = s.y;
     cm.placed.push_back(p);
@@ -490,13 +669,13 @@ void draw_seats(cairo_t* cr, const SeatPicture& pic, const Layout& l) {
 
 }  // namespace
 
-void render_png(const Costmap& cm, const Grid& grid, const std::string& path,
+void render_png(const PlacementAnswer& cm, const Grid& grid, const std::string& path,
                 const RenderOptions& opts) {
   const Layout l = layout(cm, grid, opts);
   write_picture(l, path, false, [&](cairo_t* cr) { draw(cr, cm, grid, opts, l); });
 }
 
-void render_svg(const Costmap& cm, const Grid& grid, const std::string& path,
+void render_svg(const PlacementAnswer& cm, const Grid& grid, const std::string& path,
                 const RenderOptions& opts) {
   const Layout l = layout(cm, grid, opts);
   write_picture(l, path, true, [&](cairo_t* cr) { draw(cr, cm, grid, opts, l); });

@@ -1,9 +1,10 @@
 // Placement queries from Prolog (SPEC §6): placement_costmap/3, costmap_sample/2,
 // costmap_samples/3, costmap_value/4, symbolic_location/3, and costmap_seed/1.
 //
-// Each thread keeps one learner::CostmapEngine on its connection to the current store,
-// so that repeated queries read models, relations and aliases from memory (the engine
-// revalidates its cache against the store on every call; see learner/costmap.h).
+// Each thread keeps one learner::PlacementEngine on its connection to the current store,
+// so that repeated queries read models, arrangements, relations and aliases from memory
+// (the engines revalidate their caches against the store on every call). Which model
+// answers is the query's decision (learner/placement_query.h); this file converts.
 //
 // Terms:
 //   Costmap    = costmap(Components, Grid)                       model(thesis), SPEC §5
@@ -22,6 +23,7 @@
 #include "learner/arrangement.h"
 #include "learner/costmap.h"
 #include "learner/grid.h"
+#include "learner/placement_query.h"
 #include "learner/sampling.h"
 #include "prolog/pl_install.h"
 #include "prolog/pl_support.h"
@@ -37,47 +39,28 @@ using learner::Component;
 
 struct ThreadEngine {
   std::shared_ptr<const db::Store> store;  // keeps the connection the engine reads alive
-  std::unique_ptr<learner::CostmapEngine> engine;
+  std::unique_ptr<learner::PlacementEngine> engine;
 };
 thread_local ThreadEngine tl_engine;
-
-struct ThreadArrangement {
-  std::shared_ptr<const db::Store> store;
-  std::unique_ptr<learner::ArrangementEngine> engine;
-};
-thread_local ThreadArrangement tl_arrangement;
-
-learner::ArrangementEngine& arrangement_engine() {
-  auto store = current_store_ptr();
-  if (!tl_arrangement.engine || tl_arrangement.store.get() != store.get()) {
-    tl_arrangement.engine.reset();
-    tl_arrangement.store = std::move(store);
-    tl_arrangement.engine = std::make_unique<learner::ArrangementEngine>(*tl_arrangement.store);
-  }
-  return *tl_arrangement.engine;
-}
 thread_local learner::Sampler tl_sampler(0);
 
-learner::CostmapEngine& engine() {
+learner::PlacementEngine& engine() {
   auto store = current_store_ptr();
   if (!tl_engine.engine || tl_engine.store.get() != store.get()) {
     tl_engine.engine.reset();
     tl_engine.store = std::move(store);
-    tl_engine.engine = std::make_unique<learner::CostmapEngine>(*tl_engine.store);
+    tl_engine.engine = std::make_unique<learner::PlacementEngine>(*tl_engine.store);
   }
   return *tl_engine.engine;
 }
 
 // ---- reading terms ---------------------------------------------------------------
 
-enum class ModelChoice { Default, Thesis, Arrangement };
-
 struct Options {
   learner::KeyFilter key;
   learner::Role role = learner::Role::Destination;
-  std::vector<learner::PlacedObject> placed;
-  std::vector<std::optional<double>> placed_yaw;  // per placed object
-  ModelChoice model = ModelChoice::Default;
+  std::vector<learner::PlacedInput> placed;
+  learner::ModelChoice model = learner::ModelChoice::Default;
   term_t ignored = 0;  // ignored(L), when given
   double resolution = learner::kDefaultResolution;
   learner::Weights weights = learner::Weights::Learned;
@@ -94,7 +77,7 @@ double get_coordinate(term_t t) {
 }
 
 // placed(Type, X, Y) or placed(Type, X, Y, Yaw)
-learner::PlacedObject get_placed(term_t p, std::optional<double>* yaw = nullptr) {
+learner::PlacedInput get_placed(term_t p) {
   static const functor_t f_placed = functor("placed", 3), f_placed4 = functor("placed", 4);
   const bool four = PL_is_functor(p, f_placed4);
   if (!PL_is_functor(p, f_placed) && !four) throw_type_error("placed", p);
@@ -103,8 +86,8 @@ learner::PlacedObject get_placed(term_t p, std::optional<double>* yaw = nullptr)
   require_bound(x);
   require_bound(y);
   const double xv = get_coordinate(x), yv = get_coordinate(y);
-  if (yaw) *yaw = four ? std::optional<double>(get_coordinate(get_arg(4, p))) : std::nullopt;
-  return {get_type(t), xv, yv};
+  const auto yaw = four ? std::optional<double>(get_coordinate(get_arg(4, p))) : std::nullopt;
+  return {get_type(t), xv, yv, yaw};
 }
 
 // The options of placement_costmap/3; symbolic_location/3 reads the first six only.
@@ -142,20 +125,12 @@ Options get_options(term_t list, bool query_options) {
   }
   if (!query_options) return o;
   if (v.has(kPlaced)) {
-    for_each_element(v[kPlaced], [&](term_t p) {
-      std::optional<double> yaw;
-      o.placed.push_back(get_placed(p, &yaw));
-      o.placed_yaw.push_back(yaw);
-    });
+    for_each_element(v[kPlaced], [&](term_t p) { o.placed.push_back(get_placed(p)); });
   }
   if (v.has(kModel)) {
     const std::string m = get_text(v[kModel]);
-    if (m == "thesis")
-      o.model = ModelChoice::Thesis;
-    else if (m == "arrangement")
-      o.model = ModelChoice::Arrangement;
-    else
-      throw_domain_error("placekb_model", v[kModel]);
+    if (m != "thesis" && m != "arrangement") throw_domain_error("placekb_model", v[kModel]);
+    o.model = learner::parse_model_choice(m);
   }
   if (v.has(kIgnored)) o.ignored = v[kIgnored];
   if (v.has(kResolution)) {
@@ -299,7 +274,7 @@ bool put_footprint(term_t t, const learner::Footprint& f) {
 }
 
 // keepout(Footprint, [placed(Type, X, Y, Yaw, Footprint), ...])
-bool put_keepout(term_t t, const learner::ArrangementCostmap& cm) {
+bool put_keepout(term_t t, const learner::PlacementAnswer& cm) {
   static const functor_t f_keepout = functor("keepout", 2), f_placed5 = functor("placed", 5);
   term_t self = PL_new_term_ref(), list = PL_new_term_ref(), e = PL_new_term_ref(),
          fp = PL_new_term_ref();
@@ -319,7 +294,7 @@ bool put_keepout(term_t t, const learner::ArrangementCostmap& cm) {
 }
 
 // [placed(Type, X, Y) | placed(Type, X, Y, Yaw), ...]
-bool put_placed_list(term_t list, const std::vector<learner::PlacedPose>& v) {
+bool put_placed_list(term_t list, const std::vector<learner::PlacedInput>& v) {
   static const functor_t f3 = functor("placed", 3), f4 = functor("placed", 4);
   term_t e = PL_new_term_ref();
   PL_put_nil(list);
@@ -353,82 +328,43 @@ auto with_type_errors(term_t type_term, F&& f) {
 
 // ---- the predicates --------------------------------------------------------------
 
+// The costmap term of an answer: costmap(Components, Grid) from the thesis model,
+// costmap(Components, Grid, keepout(Footprint, Placed)) from the arrangement model.
+bool put_costmap(term_t out, const learner::PlacementAnswer& a, const Options& o) {
+  term_t comps = PL_new_term_ref(), grid = PL_new_term_ref();
+  if (!put_components(comps, a.components)) return false;
+  if (o.grid && !a.components.empty()) {
+    if (!put_grid(grid, learner::make_grid(a, o.resolution))) return false;
+  } else {
+    static const atom_t a_none = atom("none");
+    PL_put_atom(grid, a_none);
+  }
+  if (!a.has_keepout) {
+    static const functor_t f_costmap = functor("costmap", 2);
+    return PL_cons_functor(out, f_costmap, comps, grid);
+  }
+  term_t ko = PL_new_term_ref();
+  if (!put_keepout(ko, a)) return false;
+  static const functor_t f_costmap3 = functor("costmap", 3);
+  return PL_cons_functor(out, f_costmap3, comps, grid, ko);
+}
+
 // placement_costmap(+Type, +Options, -Costmap)
 foreign_t pl_placement_costmap(term_t a0, int, control_t ctx) {
   return guarded(ctx, [&]() -> bool {
     const std::string type = get_type(a0);
-    const Options o = get_options(a0 + 1, true);
+    Options o = get_options(a0 + 1, true);
     auto& e = engine();
-    const learner::Key key = e.resolve_key(o.key);
-    // model(arrangement) is the default once learned, for destinations (SPEC §8); a type
-    // the arrangement has no model of falls back to the thesis model unless asked for.
-    if (o.model != ModelChoice::Thesis && o.role == learner::Role::Destination) {
-      auto& ae = arrangement_engine();
-      const learner::Arrangement* arr = ae.arrangement(key);
-      const bool usable = arr && !ae.resolve(*arr, type).empty();
-      if (usable || o.model == ModelChoice::Arrangement) {
-        std::vector<learner::PlacedPose> placed;
-        for (size_t i = 0; i < o.placed.size(); ++i)
-          placed.push_back({o.placed[i].type, o.placed[i].x, o.placed[i].y, o.placed_yaw[i]});
-        const learner::ArrangementCostmap am =
-            with_type_errors(a0, [&] { return ae.query(key, type, placed); });
-        if (o.resolved && !unify_atom(o.resolved, am.type)) return false;
-        term_t comps = PL_new_term_ref(), grid = PL_new_term_ref(), ko = PL_new_term_ref(),
-               out = PL_new_term_ref();
-        if (!check(put_components(comps, am.components))) return false;
-        if (o.grid && !am.components.empty()) {
-          learner::Costmap tmp;
-          tmp.components = am.components;
-          tmp.surface_box = ae.surface_box(key);
-          learner::Grid g = learner::make_grid(tmp, o.resolution, learner::kArrangementNegligible);
-          learner::mask_grid(g, am.components, am.footprint, am.keepout);
-          if (!check(put_grid(grid, g))) return false;
-        } else {
-          static const atom_t a_none = atom("none");
-          PL_put_atom(grid, a_none);
-        }
-        if (!check(put_keepout(ko, am))) return false;
-        if (o.ignored) {
-          // As the caller named them (bowl, not BowlLarge), matched by position.
-          std::vector<learner::PlacedPose> ign;
-          std::vector<bool> used(placed.size(), false);
-          for (const auto& g : am.ignored)
-            for (size_t i = 0; i < placed.size(); ++i)
-              if (!used[i] && placed[i].x == g.x && placed[i].y == g.y) {
-                used[i] = true;
-                ign.push_back(placed[i]);
-                break;
-              }
-          term_t ig = PL_new_term_ref();
-          if (!check(put_placed_list(ig, ign)) || !check(PL_unify(o.ignored, ig))) return false;
-        }
-        static const functor_t f_costmap3 = functor("costmap", 3);
-        if (!check(PL_cons_functor(out, f_costmap3, comps, grid, ko))) return false;
-        return check(PL_unify(a0 + 2, out));
-      }
-    }
-    learner::Costmap cm = with_type_errors(a0, [&] {
-      return e.query({type, key, o.role, o.placed, o.weights});
-    });
-    if (o.resolved && !unify_atom(o.resolved, cm.type)) return false;
+    learner::PlacementRequest r{
+        type, e.resolve_key(o.key), o.role, std::move(o.placed), o.model, o.weights};
+    const learner::PlacementAnswer a = with_type_errors(a0, [&] { return e.query(r); });
+    if (o.resolved && !unify_atom(o.resolved, a.type)) return false;
     if (o.ignored) {
       term_t ig = PL_new_term_ref();
-      std::vector<learner::PlacedPose> ign;
-      for (size_t i = 0; i < o.placed.size(); ++i)
-        if (std::binary_search(cm.ignored.begin(), cm.ignored.end(), o.placed[i].type))
-          ign.push_back({o.placed[i].type, o.placed[i].x, o.placed[i].y, o.placed_yaw[i]});
-      if (!check(put_placed_list(ig, ign)) || !check(PL_unify(o.ignored, ig))) return false;
+      if (!check(put_placed_list(ig, a.ignored)) || !check(PL_unify(o.ignored, ig))) return false;
     }
-    term_t comps = PL_new_term_ref(), grid = PL_new_term_ref(), out = PL_new_term_ref();
-    if (!check(put_components(comps, cm.components))) return false;
-    if (o.grid && !cm.components.empty()) {
-      if (!check(put_grid(grid, learner::make_grid(cm, o.resolution)))) return false;
-    } else {
-      static const atom_t a_none = atom("none");
-      PL_put_atom(grid, a_none);
-    }
-    static const functor_t f_costmap = functor("costmap", 2);
-    if (!check(PL_cons_functor(out, f_costmap, comps, grid))) return false;
+    term_t out = PL_new_term_ref();
+    if (!check(put_costmap(out, a, o))) return false;
     return check(PL_unify(a0 + 2, out));
   });
 }
@@ -438,7 +374,7 @@ foreign_t pl_symbolic_location(term_t a0, int, control_t ctx) {
   return guarded(ctx, [&]() -> bool {
     const std::string type = get_type(a0);
     const Options o = get_options(a0 + 1, false);
-    auto& e = engine();
+    auto& e = engine().thesis();
     std::string resolved;
     const std::string loc = with_type_errors(a0, [&] {
       const learner::Key key = e.resolve_key(o.key);

@@ -11,9 +11,8 @@
 
 #include "base/error.h"
 #include "db/store.h"
-#include "learner/arrangement.h"
-#include "learner/costmap.h"
 #include "learner/model.h"
+#include "learner/placement_query.h"
 #include "learner/vonmises.h"
 
 namespace placekb::ros_node {
@@ -23,16 +22,9 @@ using learner::Role;
 
 struct Answerer::Impl {
   Impl(db::Store s, Logger l, bool arr)
-      : store(std::move(s)),
-        engine(store),
-        arrangements(store),
-        log(std::move(l)),
-        use_arrangement(arr) {}
+      : store(std::move(s)), engine(store), log(std::move(l)), use_arrangement(arr) {}
 
   CostmapResponse costmap(const CostmapRequest& req);
-  // The arrangement's answer for a destination query, or nullopt when the key or the
-  // type has no arrangement model (the thesis answers then).
-  std::optional<CostmapResponse> arrangement_costmap(const Key& k, const CostmapRequest& req);
   std::string symbolic_location(const SymbolicLocationRequest& req);
   // The key a request names: a field naming no stored value falls back to the only
   // stored one (logged), else fails listing them.
@@ -43,8 +35,7 @@ struct Answerer::Impl {
   void log_once(LogLevel level, const std::string& msg);
 
   db::Store store;
-  learner::CostmapEngine engine;
-  learner::ArrangementEngine arrangements;
+  learner::PlacementEngine engine;
   Logger log;
   bool use_arrangement = false;
   db::ChangeStamp seen;
@@ -195,37 +186,52 @@ CostmapResponse Answerer::Impl::costmap(const CostmapRequest& req) {
   Role role = Role::Destination;
   if (!req.location.empty()) {
     try {
-      if (engine.symbolic_location(req.object_type, k, Role::Storage) == req.location)
+      if (engine.thesis().symbolic_location(req.object_type, k, Role::Storage) == req.location)
         role = Role::Storage;
     } catch (const Error&) {
       // No storage model: the destination query below says what is wrong, if anything.
     }
   }
 
-  if (use_arrangement && role == Role::Destination) {
-    if (auto r = arrangement_costmap(k, req)) return std::move(*r);
-  }
-
-  learner::CostmapQuery q;
+  // ~model arrangement is the query's default choice (the arrangement where it has a
+  // model of the type, else the thesis); ~model thesis pins the thesis model.
+  learner::PlacementRequest q;
   q.type = req.object_type;
   q.key = k;
   q.role = role;
+  q.model = use_arrangement ? learner::ModelChoice::Default : learner::ModelChoice::Thesis;
   q.weights = learner::Weights::Learned;
   if (role == Role::Destination) {  // the reference's storage costmap ignores them
     q.placed.reserve(n);
+    // The service carries no yaw: positions only.
     for (size_t i = 0; i < n; ++i)
-      q.placed.push_back({req.placed_types[i], req.placed_x[i], req.placed_y[i]});
+      q.placed.push_back({req.placed_types[i], req.placed_x[i], req.placed_y[i], std::nullopt});
   }
-  const learner::Costmap cm = engine.query(q);
-  for (const auto& name : cm.ignored)
-    log_once(LogLevel::Warn,
-             fmt::format("placed type {} has no {} model under {}/{}/{}/{}; ignored", name,
-                         learner::role_name(role), k.kitchen, k.human, k.context, k.table));
-  if (cm.components.empty())
+  const learner::PlacementAnswer a = engine.query(q);
+  const bool arr = a.model == learner::AnsweringModel::Arrangement;
+  if (use_arrangement && role == Role::Destination && !arr)
+    log_once(LogLevel::Info,
+             fmt::format("{} has no arrangement model under {}/{}/{}/{}; the thesis model answers",
+                         req.object_type, k.kitchen, k.human, k.context, k.table));
+  if (arr) {
+    for (const auto& p : a.ignored)
+      log_once(LogLevel::Warn,
+               fmt::format("placed {} at ({:.3f}, {:.3f}) is at no learned seat "
+                           "under {}/{}/{}/{}; it anchors nothing",
+                           p.type, p.x, p.y, k.kitchen, k.human, k.context, k.table));
+  } else {
+    std::set<std::string> names;  // the thesis model ignores names without a model
+    for (const auto& p : a.ignored) names.insert(p.type);
+    for (const auto& name : names)
+      log_once(LogLevel::Warn,
+               fmt::format("placed type {} has no {} model under {}/{}/{}/{}; ignored", name,
+                           learner::role_name(role), k.kitchen, k.human, k.context, k.table));
+  }
+  if (a.components.empty())
     throw Error(Error::Kind::NotFound, fmt::format("no costmap left for {}", req.object_type));
 
   CostmapResponse r;
-  const size_t m = cm.components.size();
+  const size_t m = a.components.size();
   r.means.reserve(2 * m);
   r.covs.reserve(4 * m);
   r.weights.reserve(m);
@@ -233,36 +239,16 @@ CostmapResponse Answerer::Impl::costmap(const CostmapRequest& req) {
   r.widths.reserve(m);
   r.heights.reserve(m);
   r.angles.reserve(2 * m);
-  for (const auto& c : cm.components)
-    add_component(r, c, learned_weight(cm.key, cm.type, cm.role, c.index), c.yaw_var);
-  return r;
-}
-
-std::optional<CostmapResponse> Answerer::Impl::arrangement_costmap(const Key& k,
-                                                                   const CostmapRequest& req) {
-  const learner::Arrangement* a = arrangements.arrangement(k);
-  if (!a || arrangements.resolve(*a, req.object_type).empty()) {
-    log_once(LogLevel::Info,
-             fmt::format("{} has no arrangement model under {}/{}/{}/{}; the thesis model answers",
-                         req.object_type, k.kitchen, k.human, k.context, k.table));
-    return std::nullopt;
-  }
-  std::vector<learner::PlacedPose> placed;
-  placed.reserve(req.placed_types.size());
-  for (size_t i = 0; i < req.placed_types.size(); ++i)
-    placed.push_back({req.placed_types[i], req.placed_x[i], req.placed_y[i], std::nullopt});
-  const learner::ArrangementCostmap am = arrangements.query(k, req.object_type, placed);
-  for (const auto& p : am.ignored)
-    log_once(LogLevel::Warn, fmt::format("placed {} at ({:.3f}, {:.3f}) is at no learned seat "
-                                         "under {}/{}/{}/{}; it anchors nothing",
-                                         p.type, p.x, p.y, k.kitchen, k.human, k.context, k.table));
-  if (am.components.empty())
-    throw Error(Error::Kind::NotFound, fmt::format("no costmap left for {}", req.object_type));
-  CostmapResponse r;
-  for (const auto& c : am.components) {
-    // The wrapped-normal variance of the von Mises of concentration kappa: -2 ln A1(kappa).
-    const double var = -2 * std::log(std::max(learner::bessel_ratio_a1(c.yaw_kappa), 1e-300));
-    add_component(r, c, c.weight, var);
+  for (const auto& c : a.components) {
+    if (arr) {
+      // The arrangement's weights are the costmap's own (it has no fixed component list
+      // to take learned weights from), and its yaw variance the wrapped-normal one of
+      // kappa: -2 ln A1(kappa).
+      const double var = -2 * std::log(std::max(learner::bessel_ratio_a1(c.yaw_kappa), 1e-300));
+      add_component(r, c, c.weight, var);
+    } else {
+      add_component(r, c, learned_weight(a.key, a.type, a.role, c.index), c.yaw_var);
+    }
   }
   return r;
 }
@@ -271,8 +257,8 @@ std::string Answerer::Impl::symbolic_location(const SymbolicLocationRequest& req
   if (req.object_type.empty()) throw Error(Error::Kind::InvalidArgument, "object_type is empty");
   const db::ReadSnapshot snapshot(store);
   const Key k = key(req.kitchen, req.name, req.context, req.table_id);
-  return engine.symbolic_location(req.object_type, k,
-                                  req.storage ? Role::Storage : Role::Destination);
+  return engine.thesis().symbolic_location(req.object_type, k,
+                                           req.storage ? Role::Storage : Role::Destination);
 }
 
 }  // namespace placekb::ros_node

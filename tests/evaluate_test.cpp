@@ -180,11 +180,12 @@ TEST_CASE("table-setting simulation on generated data: on the table, spoons righ
   CHECK(s.spoon_pct() > 50);
 
   // The same seed gives the same plan; another seed another one.
-  placekb::learner::CostmapEngine engine(g->store);
+  placekb::learner::PlacementEngine engine(g->store);
   lr::Sampler a(3), b(3), c(4);
-  const auto pa = lr::plan_table(engine, generator_key(), 4, o.objects, a);
-  const auto pb = lr::plan_table(engine, generator_key(), 4, o.objects, b);
-  const auto pc = lr::plan_table(engine, generator_key(), 4, o.objects, c);
+  const auto thesis = lr::ModelChoice::Thesis;
+  const auto pa = lr::plan_table(engine, generator_key(), 4, o.objects, a, thesis);
+  const auto pb = lr::plan_table(engine, generator_key(), 4, o.objects, b, thesis);
+  const auto pc = lr::plan_table(engine, generator_key(), 4, o.objects, c, thesis);
   REQUIRE(pa.size() == 12);
   REQUIRE(pb.size() == 12);
   bool differs = false;
@@ -327,18 +328,18 @@ TEST_CASE("arrangement model on the thesis CSV: the held-out targets of issue 12
   }
 }
 
-// evaluate's planner (learner::plan_table_default: the default model, the arrangement
-// where learned, with keep-out sampling) and examples/set_table.pl are two definitions of
-// one loop; they must propose the same table. Both sample from the same seeded generator
+// evaluate's planner (learner::plan_table with the default model: the arrangement where
+// learned, with keep-out sampling) and examples/set_table.pl are two definitions of one
+// loop; they must propose the same table. Both sample from the same seeded generator
 // (costmap_seed/1 reseeds the thread's learner::Sampler), so pose for pose, to the bit.
-TEST_CASE("plan_table_default and examples/set_table.pl set the same table for a seed") {
+TEST_CASE("plan_table (default model) and examples/set_table.pl set the same table for a seed") {
   auto& g = structured();
   const std::vector<std::string> objects = {"bowl", "spoon", "cup"};
-  placekb::learner::CostmapEngine engine(g.store);
-  placekb::learner::ArrangementEngine arr(g.store);
-  REQUIRE(arr.arrangement(generator_key()) != nullptr);
+  placekb::learner::PlacementEngine engine(g.store);
+  REQUIRE(engine.arrangement().arrangement(generator_key()) != nullptr);
   lr::Sampler sampler(7);
-  const auto cpp = lr::plan_table_default(engine, arr, generator_key(), 4, objects, sampler);
+  const auto cpp =
+      lr::plan_table(engine, generator_key(), 4, objects, sampler, lr::ModelChoice::Default);
   for (const auto& p : cpp) CHECK(p.arrangement);
 
   placekb::test::TempDir dir("planner_agree");

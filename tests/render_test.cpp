@@ -63,7 +63,7 @@ TEST_CASE("render_png writes a PNG of sane size whose hottest pixel is at the pe
   RenderOptions o;
   o.samples = 0;  // no arrows over the heat map for the pixel check
   o.pixels_per_metre = 300;
-  render_png(cm, g, path, o);
+  render_png(thesis_answer(cm), g, path, o);
   REQUIRE(std::filesystem::exists(path));
   CHECK(std::filesystem::file_size(path) > 2000);
 
@@ -98,7 +98,7 @@ TEST_CASE("render_svg writes an SVG document; an empty costmap still renders") {
   test::TempDir dir("render");
   auto cm = thesis_like();
   auto g = make_grid(cm, 0.02);
-  render_svg(cm, g, dir.file("c.svg"));
+  render_svg(thesis_answer(cm), g, dir.file("c.svg"));
   std::ifstream in(dir.file("c.svg"));
   std::stringstream ss;
   ss << in.rdbuf();
@@ -111,9 +111,9 @@ TEST_CASE("render_svg writes an SVG document; an empty costmap still renders") {
   empty.components.clear();
   empty.rule = CostmapRule::Empty;
   auto eg = make_grid(empty);
-  render_png(empty, eg, dir.file("empty.png"));
+  render_png(thesis_answer(empty), eg, dir.file("empty.png"));
   CHECK(std::filesystem::file_size(dir.file("empty.png")) > 500);
-  CHECK_THROWS_AS(render_png(cm, g, dir.file("no/such/dir/x.png")), Error);
+  CHECK_THROWS_AS(render_png(thesis_answer(cm), g, dir.file("no/such/dir/x.png")), Error);
 }
 
 TEST_CASE("render_seats_png draws each seat as a black dot where the seat is") {
