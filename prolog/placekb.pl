@@ -206,7 +206,7 @@ Conventions:
 %     - placed([placed(Type, X, Y), ...]): objects already on the table (map frame).
 %       Placed types without a model are ignored.
 %     - resolution(R) (default 0.01 m), grid(Bool) (default true)
-%     - weights(learned|uniform) (default learned; thesis model)
+%     - weights(learned|uniform) (default learned; uniform: 1/N each, under either model)
 %     - resolved(-T): T is unified with the VR type the query used (spoon -> 'SpoonSoup'
 %       on the thesis data), under either model; the Costmap term does not carry it.
 %     - model(thesis|arrangement), ignored(-List) (see above)
