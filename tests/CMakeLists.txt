@@ -33,7 +33,7 @@ foreach(src ${PLACEKB_TEST_SOURCES})
   add_executable(${name} ${src} $<TARGET_OBJECTS:placekb_catch_main>)
   target_link_libraries(${name} PRIVATE placekb_learner placekb_reasoner placekb_ingest placekb_db
     placekb_generator Catch2::Catch2 PkgConfig::LIBXML2)
-  if(name STREQUAL "render_test")
+  if(name STREQUAL "render_test" OR name STREQUAL "placement_query_test")
     target_link_libraries(${name} PRIVATE PkgConfig::CAIRO)  # reads the PNGs back
   endif()
   target_compile_definitions(${name} PRIVATE
