@@ -27,6 +27,7 @@
 #include "learner/costmap.h"
 #include "learner/grid.h"
 #include "learner/learn.h"
+#include "learner/placement_query.h"
 #include "learner/render.h"
 #include "learner/sampling.h"
 #include "reasoner/placements.h"
@@ -283,10 +284,19 @@ int run(const Options& o) {
   fmt::print("\n");
 
   // 5. The picture.
-  const auto grid = learner::make_grid(cm);
+  // The picture is drawn from the placement query's answer to the same question (the
+  // thesis model pinned, as above), which carries the placed bowl's stored footprint.
+  learner::PlacementEngine answers(store);
+  const auto answer = answers.query({"spoon",
+                                     key,
+                                     learner::Role::Destination,
+                                     {{bowl.type, bowl.x, bowl.y, std::nullopt}},
+                                     learner::ModelChoice::Thesis,
+                                     learner::Weights::Learned});
+  const auto grid = learner::make_grid(answer);
   learner::RenderOptions ro;
   ro.seed = o.seed;
-  learner::render_png(learner::thesis_answer(cm), grid, png.string(), ro);
+  learner::render_png(answer, grid, png.string(), ro);
   fmt::print("5. picture:  {} ({} x {} cells of {} m)  [{:.2f} s]\n", png.string(), grid.cols,
              grid.rows, grid.resolution, sw.lap());
   fmt::print("   try: placekb --db {} evaluate\n", db.string());
