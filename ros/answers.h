@@ -1,7 +1,8 @@
 // The answers of placekb-ros (SPEC §10), without ROS: the two services of the
 // costmap_learning node, GetCostmap and GetSymbolicLocation, as plain structs, answered
-// from a placekb store through the placement query (learner::PlacementEngine). learning_vr.cpp copies these to
-// and from the generated message types; bench_inprocess.cpp times them alone.
+// from a placekb store through the placement query (learner::PlacementEngine).
+// learning_vr.cpp copies these to and from the generated message types;
+// bench_inprocess.cpp times them alone.
 //
 // Where the reference node and SPEC §5 differ, this answers as the reference does:
 // - `weights` are the learned weights of the returned components, not renormalised;
