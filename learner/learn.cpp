@@ -423,6 +423,7 @@ LearnReport learn_once(const db::Store& store, const LearnOptions& o, bool& chan
     arrangement = fit_arrangements(store, ao);
   }
 
+  if (o.after_fit) o.after_fit();
   db::Transaction tx(store);
   if (store.change_stamp().data_version != before.data_version) {
     // Someone committed since the reads: write only if what was fitted is still stored.
@@ -468,7 +469,10 @@ LearnReport learn(const db::Store& store, const LearnOptions& o) {
   for (int attempt = 0; attempt < kAttempts; ++attempt) {
     bool changed = false;
     LearnReport r = learn_once(store, o, changed);
-    if (!changed) return r;
+    if (!changed) {
+      r.attempts = attempt + 1;
+      return r;
+    }
   }
   throw Error(Error::Kind::Conflict,
               fmt::format("the placements changed during each of {} fits (another process is "

@@ -27,6 +27,8 @@
 // first and then written in one transaction.
 #pragma once
 
+#include <functional>
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -49,6 +51,9 @@ struct LearnOptions {
   bool arrangement = true;     // also fit the arrangement model (learner/arrangement.h)
   bool force = false;          // refit even when the fingerprint is unchanged
   bool replace = false;        // remove the models that no longer qualify (else refuse)
+  // Called after fitting, before the write lock is taken (each attempt): where a test
+  // commits from another connection to see that learn fits again.
+  std::function<void()> after_fit;
 };
 
 // A model by its identity, with the usable placements it has now (below min_samples).
@@ -85,6 +90,7 @@ struct LearnReport {
   };
   std::vector<UnknownSurface> unknown_surfaces;
   int arrangements = -1;  // keys whose arrangement was fitted; -1: not refitted
+  int attempts = 1;       // fits: more than 1 when placements changed during a fit
 };
 
 // Learns from the placements rows as they are: a caller whose episodes may lack their
