@@ -27,6 +27,7 @@
 #include "learner/costmap.h"
 #include "learner/grid.h"
 #include "learner/learn.h"
+#include "learner/placement_query.h"
 #include "learner/render.h"
 #include "learner/sampling.h"
 #include "reasoner/placements.h"
@@ -267,7 +268,7 @@ int run(const Options& o) {
       engine.query({"spoon", key, learner::Role::Destination, {bowl}, learner::Weights::Learned});
   fmt::print(
       "4. query:    where does the spoon go, with a bowl at ({:.3f}, {:.3f})?  [{:.3f} s]\n"
-      "   (the same as: placekb --db {} costmap spoon --placed bowl:{},{})\n",
+      "   (the same as: placekb --db {} costmap spoon --placed bowl:{},{} --model thesis)\n",
       bowl.x, bowl.y, sw.lap(), db.string(), bowl.x, bowl.y);
   std::string rule = learner::rule_name(cm.rule);
   if (cm.rule == learner::CostmapRule::Relation) rule += " via " + cm.anchor;
@@ -283,10 +284,19 @@ int run(const Options& o) {
   fmt::print("\n");
 
   // 5. The picture.
-  const auto grid = learner::make_grid(cm);
+  // The picture is drawn from the placement query's answer to the same question (the
+  // thesis model pinned, as above), which carries the placed bowl's stored footprint.
+  learner::PlacementEngine answers(store);
+  const auto answer = answers.query({"spoon",
+                                     key,
+                                     learner::Role::Destination,
+                                     {{bowl.type, bowl.x, bowl.y, std::nullopt}},
+                                     learner::ModelChoice::Thesis,
+                                     learner::Weights::Learned});
+  const auto grid = learner::make_grid(answer);
   learner::RenderOptions ro;
   ro.seed = o.seed;
-  learner::render_png(cm, grid, png.string(), ro);
+  learner::render_png(answer, grid, png.string(), ro);
   fmt::print("5. picture:  {} ({} x {} cells of {} m)  [{:.2f} s]\n", png.string(), grid.cols,
              grid.rows, grid.resolution, sw.lap());
   fmt::print("   try: placekb --db {} evaluate\n", db.string());

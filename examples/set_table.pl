@@ -22,9 +22,9 @@
 % --spread F (0.4; 0 < F =< 1), --objects bowl,spoon,cup, --order given|learned
 % (learned: the objects in the order the demonstrations placed them, placement_order/2;
 % needs episodes), --model thesis|arrangement, and --kitchen K --human H --context C
-% --table T when the store holds several keys. The same seed gives the same plan; `placekb evaluate` runs
-% exactly this logic (learner::plan_table_default) in C++, its run r with seed S + r and
-% the same spread (`evaluate --spread`).
+% --table T when the store holds several keys. The same seed gives the same plan;
+% `placekb evaluate` runs exactly this logic (learner::plan_table, default model) in C++,
+% its run r with seed S + r and the same spread (`evaluate --spread`).
 %
 % As a library: use_module(examples/set_table) gives set_table/4 without running main.
 :- module(set_table, [set_table/4]).
