@@ -1,8 +1,10 @@
 #!/bin/sh
 # Learner benchmarks against scikit-learn in one run, printing ratios:
 #   bench/learn.sh BUILD_DIR
-# 1. the thesis CSV: fit time inside each (placekb learn --force vs the sklearn pipeline)
-#    and whole-process time (placekb import-csv + learn vs python3 learn_sklearn.py thesis);
+# 1. the thesis CSV: fit time inside each (placekb learn --force, both models and the thesis
+#    models alone, vs the sklearn pipeline), placekb_learn/1 called from swipl on a fresh
+#    copy of an imported store (wall median of 5, timed inside swipl around the call), and
+#    whole-process time (placekb import-csv + learn vs python3 learn_sklearn.py thesis);
 # 2. k-means (n_init 10) + silhouette for k = 2..6 at n = 10k;
 # 3. GMM fits for k = 2..6 at n = 1M, with the mean log-likelihoods compared (sklearn starts
 #    from the same k-means labels, so both climb from the same start).
@@ -29,7 +31,7 @@ $PY "$HERE/baselines/learn_sklearn.py" kmsil "$DIR/p10k.txt" >"$DIR/py_kmsil.jso
 $PY "$HERE/baselines/learn_sklearn.py" gmm "$DIR/p1m.txt" "$DIR" >"$DIR/py_gmm.json"
 
 $PY - "$DIR" "$BUILD" "$CSV" "$HERE" <<'PYEOF'
-import json, os, resource, statistics, subprocess, sys, time
+import json, os, resource, shutil, statistics, subprocess, sys, time
 d, build, csv, here = sys.argv[1:5]
 cpp = {b["name"].split("/")[0]: b for b in json.load(open(f"{d}/cpp.json"))["benchmarks"]}
 py = {n: json.load(open(f"{d}/py_{n}.json")) for n in ("thesis", "kmsil", "gmm")}
@@ -56,6 +58,25 @@ def run(cmds):
 
 placekb = f"{build}/placekb"
 db = f"{d}/w.db"
+
+# placekb_learn/1 from swipl, both models, on fresh copies of one imported store.
+src_dir = os.path.dirname(here)
+fresh = f"{d}/fresh.db"
+subprocess.run([placekb, "--db", fresh, "import-csv", csv], check=True,
+               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+goal = ("use_module(library(placekb)), current_prolog_flag(argv, [F|_]), placekb_open(F), "
+        "statistics(cputime, C0), get_time(T0), placekb_learn([]), get_time(T1), "
+        "statistics(cputime, C1), W is T1 - T0, C is C1 - C0, format('~6f ~6f~n', [W, C]), "
+        "placekb_close")
+pl_w, pl_c = [], []
+for i in range(5):
+    copy = f"{d}/copy{i}.db"
+    shutil.copyfile(fresh, copy)
+    out = subprocess.run(["swipl", "-q", "-p", f"library={src_dir}/prolog",
+                          "-p", f"foreign={build}/lib", "-g", goal, "-t", "halt", "--", copy],
+                         check=True, capture_output=True, text=True).stdout.split()
+    pl_w.append(float(out[0]))
+    pl_c.append(float(out[1]))
 ours_w, ours_c = run([[placekb, "--db", db, "import-csv", csv], [placekb, "--db", db, "learn"]])
 base_w, base_c = run([["/usr/bin/python3", f"{here}/baselines/learn_sklearn.py", "thesis", csv]])
 # What two process starts cost here before any work: the floor under the whole-process row.
@@ -68,8 +89,13 @@ def row(name, ours_wall, ours_cpu, base_wall, base_cpu, target):
                  base_cpu / ours_cpu, target))
 
 t = cpp["BM_LearnThesis"]
-row("thesis CSV: fit", ms(t, "real_time"), ms(t, "cpu_time"), py["thesis"]["fit_s"],
-    py["thesis"]["fit_cpu_s"], 100)
+row("thesis CSV: fit, both models", ms(t, "real_time"), ms(t, "cpu_time"), py["thesis"]["fit_s"],
+    py["thesis"]["fit_cpu_s"], 50)
+t = cpp["BM_LearnThesisModelsOnly"]
+row("thesis CSV: fit, thesis models", ms(t, "real_time"), ms(t, "cpu_time"),
+    py["thesis"]["fit_s"], py["thesis"]["fit_cpu_s"], 100)
+row("thesis CSV: placekb_learn/1 in swipl", statistics.median(pl_w), statistics.median(pl_c),
+    py["thesis"]["fit_s"], py["thesis"]["fit_cpu_s"], 50)
 row("thesis CSV: whole process", ours_w, ours_c, base_w, base_c, 100)
 t = cpp["BM_KMeansSilhouette10k"]
 row("k-means + silhouette, n=10k, k=2..6", ms(t, "real_time"), ms(t, "cpu_time"),

@@ -51,6 +51,19 @@ void BM_LearnThesis(benchmark::State& state) {
 }
 BENCHMARK(BM_LearnThesis)->Unit(benchmark::kMillisecond);
 
+// The thesis models alone (SPEC §4), as the 2020 pipeline learned them.
+void BM_LearnThesisModelsOnly(benchmark::State& state) {
+  auto store = db::Store::open(":memory:");
+  reasoner::import_csv(store, env_or("PLACEKB_THESIS_CSV", "../shared/data/thesis_placements.csv"));
+  learner::LearnOptions o;
+  o.force = true;
+  o.arrangement = false;
+  int models = 0;
+  for (auto _ : state) models = learner::learn(store, o).refit;
+  state.counters["models"] = models;
+}
+BENCHMARK(BM_LearnThesisModelsOnly)->Unit(benchmark::kMillisecond);
+
 void BM_KMeansSilhouette10k(benchmark::State& state) {
   const auto& X = points("p10k.txt");
   if (X.rows() == 0) return state.SkipWithError("p10k.txt missing (run bench/learn.sh)");

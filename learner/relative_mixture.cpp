@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -392,11 +393,17 @@ Mix select(const Data& d, const std::vector<double>& q, uint64_t seed, int kmax,
       sd += dv * dv;
     }
     sd = n > 1 ? std::sqrt(sd / (n - 1)) : 0;
-    if (md >= -sd / std::sqrt(static_cast<double>(n))) {
+    // 1e-9 nats: a candidate whose fit is the best one (extra components that duplicate
+    // others) differs from it by rounding only, and the simpler must win.
+    if (md >= -sd / std::sqrt(static_cast<double>(n)) - 1e-9) {
       pick = c;
       break;
     }
   }
+  if (getenv("PK_DEBUG"))
+    for (size_t c = 0; c < cands.size(); ++c)
+      fprintf(stderr, "cand k=%d f=%zu mean %.4f%s\n", cands[c].k, cands[c].floor, means[c],
+              c == pick ? " <- pick" : "");
   if (best_score) *best_score = means[top];
   const Cand& ch = cands[pick];
   if (ch.borrow) return fit_borrowed(d, q, *borrowed);
