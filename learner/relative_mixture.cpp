@@ -400,10 +400,6 @@ Mix select(const Data& d, const std::vector<double>& q, uint64_t seed, int kmax,
       break;
     }
   }
-  if (getenv("PK_DEBUG"))
-    for (size_t c = 0; c < cands.size(); ++c)
-      fprintf(stderr, "cand k=%d f=%zu mean %.4f%s\n", cands[c].k, cands[c].floor, means[c],
-              c == pick ? " <- pick" : "");
   if (best_score) *best_score = means[top];
   const Cand& ch = cands[pick];
   if (ch.borrow) return fit_borrowed(d, q, *borrowed);
