@@ -97,7 +97,7 @@ struct EvalOptions {
   bool arrangement = true;           // also score and simulate the arrangement model
   int max_seat_rounds = 6;           // the arrangement simulation runs 1..this many seats
   // The arrangement simulation's sampling spread (SPEC §5), examples/set_table.pl's
-  // default: at 1 (the costmap's own density) 81 % of the CSV's spoons land within 5 cm
+  // default: at 1 (the costmap's own density) 79 % of the CSV's spoons land within 5 cm
   // of the thesis-relation target at 4 seats and 82 % of the 6-seat layout's objects at
   // 6; at 0.4 99 % and 97 % (docs/evaluate.md).
   double spread = 0.4;
