@@ -9,6 +9,9 @@ add_library(placekb4pl MODULE
   store4pl.cpp
   ingest4pl.cpp
   knowrob4pl.cpp
+  knowrob_rdf4pl.cpp
+  knowrob_join4pl.cpp
+  knowrob_poses4pl.cpp
   learn4pl.cpp
   costmap4pl.cpp
   arrangement4pl.cpp)

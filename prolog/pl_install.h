@@ -10,12 +10,15 @@
 
 namespace placekb::pl {
 
-void install_store();        // store4pl.cpp: handles, current store, statistics
-void install_ingest();       // ingest4pl.cpp: placekb_ingest/2
-void install_knowrob();      // knowrob4pl.cpp: the KnowRob / knowrob_robcog queries, placement/6
-void install_learn();        // learn4pl.cpp: placekb_learn/1, learned components and relations
-void install_costmap();      // costmap4pl.cpp: placement queries, costmaps, sampling
-void install_arrangement();  // arrangement4pl.cpp: footprints, seats, placing order
+void install_store();          // store4pl.cpp: handles, current store, statistics
+void install_ingest();         // ingest4pl.cpp: placekb_ingest/2
+void install_knowrob();        // knowrob4pl.cpp: KnowRob queries over episodes, events, objects
+void install_knowrob_rdf();    // knowrob_rdf4pl.cpp: owl_subclass_of/2, triples, ontologies
+void install_knowrob_join();   // knowrob_join4pl.cpp: conjunctions as one SQL join
+void install_knowrob_poses();  // knowrob_poses4pl.cpp: actor_pose/4, actor_traj/6, placement/6
+void install_learn();          // learn4pl.cpp: placekb_learn/1, learned components and relations
+void install_costmap();        // costmap4pl.cpp: placement queries, costmaps, sampling
+void install_arrangement();    // arrangement4pl.cpp: footprints, seats, placing order
 
 // Flags: every predicate takes its arguments as (term_t a0, int arity, control_t ctx).
 inline constexpr int kDet = PL_FA_VARARGS;
