@@ -2,7 +2,7 @@
 // docs/generator.md). One episode is planned (which objects go where), then acted out on
 // a timeline (hand reaches, drawer opening, carry, release), which yields the events and
 // a list of motion segments; the pose stream is those segments sampled at the frame rate.
-// One file of some 800 lines on purpose: the three steps (planning, acting, writing; see
+// One long file on purpose: the three steps (planning, acting, writing; see
 // the section rules) share this file's private Item, Episode and Segment types, and the
 // sections are where it would split.
 #include <fmt/format.h>

@@ -5,8 +5,7 @@
 // placement position with a von Mises over yaw. Weights sum to 1 over a model's
 // components; they are knowledge (the favourite seat), never dropped.
 // This module owns those tables: learn() (learner/learn.h) writes models through it,
-// costmaps read them through it. (prolog/learn4pl.cpp still reads them with its own SQL
-// until it follows issue 16.)
+// costmaps and prolog/learn4pl.cpp read them through it.
 #pragma once
 
 #include <Eigen/Core>

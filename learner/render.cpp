@@ -1,3 +1,7 @@
+// Pictures of a placement answer and of a seat layout (learner/render.h). One file past
+// 500 lines on purpose: both pictures draw through the same private cairo plumbing (the
+// function table loaded at run time, colours, the map layout, arrows, outlines, the PNG
+// and SVG writers), which would otherwise become a header of its own for two callers.
 #include "learner/render.h"
 
 #include <cairo-svg.h>

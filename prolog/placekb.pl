@@ -1,3 +1,7 @@
+% library(placekb): the exports, the PlDoc of every predicate and the option handling.
+% One long file on purpose, as rocksdb4pl's rocksdb.pl: the module's documentation and its
+% option defaults stay beside the exports they describe; the foreign code is split by
+% concern in prolog/*4pl.cpp.
 :- module(placekb,
           [ placekb_open/1,             % +File
             placekb_open/2,             % +File, +Options

@@ -1,11 +1,17 @@
-// The layering of docs/architecture.md, checked against the code: every `#include "X/..."`
-// of a project folder's source must name a folder that the table between the markers
-// `<!-- layers -->` and `<!-- /layers -->` allows for it. The table is the source of
-// truth, so moving a dependency means editing the document, in the same change.
+// docs/architecture.md, checked against the code. Two tables of the document are the source
+// of truth, so moving a dependency or a table's SQL means editing the document, in the same
+// change:
+// - the layers (between `<!-- layers -->` and `<!-- /layers -->`): every `#include "X/..."`
+//   of a project folder's source must name a folder its row allows, and every top-level
+//   folder with C++ sources has a row (tests/, bench/ and fuzz/ may include anything);
+// - the owners (between `<!-- owners -->` and `<!-- /owners -->`): every table that
+//   db/schema.cpp creates has a row naming its owner file(s) and the other files whose SQL
+//   may name it; SQL anywhere else in the layer folders naming it fails.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -72,14 +78,111 @@ std::vector<fs::path> sources(const std::vector<std::string>& folders) {
   return out;
 }
 
+// One row of the owner table: the tables it is about, their owner file(s), and the other
+// files whose SQL may name them.
+struct OwnerRow {
+  std::set<std::string> owners;
+  std::set<std::string> others;
+};
+
+// The backticked words of a cell.
+std::vector<std::string> backticked(const std::string& cell) {
+  std::vector<std::string> out;
+  const std::regex tick("`([^`]+)`");
+  for (auto it = std::sregex_iterator(cell.begin(), cell.end(), tick); it != std::sregex_iterator();
+       ++it)
+    out.push_back((*it)[1]);
+  return out;
+}
+
+// Table -> its row, from the document's owner table: `| tables | owner files | other files
+// | why |`, tables and files (`folder/file.cpp`) backticked, a dash for no other file.
+std::map<std::string, OwnerRow> read_owners(const std::string& doc) {
+  const auto begin = doc.find("<!-- owners -->");
+  const auto end = doc.find("<!-- /owners -->");
+  REQUIRE(begin != std::string::npos);
+  REQUIRE(end != std::string::npos);
+  std::map<std::string, OwnerRow> owners;
+  std::istringstream rows(doc.substr(begin, end - begin));
+  for (std::string line; std::getline(rows, line);) {
+    if (!line.starts_with("| `")) continue;  // the header, its rule, anything but a row
+    std::vector<std::string> cells;
+    std::istringstream cs(line.substr(1));
+    for (std::string cell; std::getline(cs, cell, '|');) cells.push_back(cell);
+    INFO("owner row: " << line);
+    REQUIRE(cells.size() >= 3);
+    OwnerRow row;
+    // Files are the backticked words with a slash; the rest of a cell is prose.
+    for (const auto& f : backticked(cells[1]))
+      if (f.find('/') != std::string::npos) row.owners.insert(f);
+    for (const auto& f : backticked(cells[2]))
+      if (f.find('/') != std::string::npos) row.others.insert(f);
+    CHECK(!row.owners.empty());
+    for (const auto& t : backticked(cells[0])) {
+      CHECK(owners.count(t) == 0);  // one row per table
+      owners[t] = row;
+    }
+  }
+  return owners;
+}
+
+// The tables db/schema.cpp creates.
+std::set<std::string> schema_tables() {
+  const std::string schema = read_file(kRoot / "db/schema.cpp");
+  const std::regex create(R"(CREATE\s+TABLE\s+(IF\s+NOT\s+EXISTS\s+)?([a-z_]+))");
+  std::set<std::string> out;
+  for (auto it = std::sregex_iterator(schema.begin(), schema.end(), create);
+       it != std::sregex_iterator(); ++it)
+    out.insert((*it)[2]);
+  return out;
+}
+
+// SQL naming a table: (file, table, the match) for each source of the given folders.
+struct SqlUse {
+  std::string file;
+  std::string table;
+  std::string text;
+};
+std::vector<SqlUse> sql_uses(const std::vector<std::string>& folders) {
+  const std::regex sql(R"re(\b(FROM|JOIN|INTO|UPDATE)\s+([a-z_]+)\b)re");
+  std::vector<SqlUse> out;
+  for (const auto& file : sources(folders)) {
+    if (file == "db/schema.cpp") continue;  // it defines them all
+    const std::string text = read_file(kRoot / file);
+    for (std::sregex_iterator it(text.begin(), text.end(), sql), end; it != end; ++it)
+      out.push_back({file.string(), (*it)[2], it->str()});
+  }
+  return out;
+}
+
+std::vector<std::string> layer_folders() {
+  std::vector<std::string> out;
+  for (const auto& [f, _] : read_layers(read_file(kRoot / "docs/architecture.md")))
+    if (fs::is_directory(kRoot / f)) out.push_back(f);
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("every #include follows the layers of docs/architecture.md", "[architecture]") {
   const fs::path src = PLACEKB_SOURCE_DIR;
   const auto layers = read_layers(read_file(src / "docs/architecture.md"));
-  // The library and program folders; tests, bench and fuzz may include anything.
-  for (const char* f :
-       {"base", "db", "ingest", "reasoner", "learner", "generator", "prolog", "cli"})
+  // Every top-level folder with C++ sources is a layer, except the three that may include
+  // anything: a new folder is written into the table before its code is checked.
+  const std::set<std::string> anything = {"tests", "bench", "fuzz"};
+  for (const auto& e : fs::directory_iterator(src)) {
+    const std::string name = e.path().filename().string();
+    if (!e.is_directory() || name.starts_with(".") || name == "build" || anything.count(name))
+      continue;
+    bool has_sources = false;
+    for (const auto& f : fs::recursive_directory_iterator(e.path())) {
+      const auto ext = f.path().extension();
+      if (f.is_regular_file() && (ext == ".h" || ext == ".cpp")) has_sources = true;
+    }
+    INFO("folder " << name << "/ has C++ sources but no row in the layer table");
+    if (has_sources) CHECK(layers.count(name) == 1);
+  }
+  for (const char* f : {"base", "db", "learner", "prolog", "cli", "ros", "generator"})
     REQUIRE(layers.count(f) == 1);
 
   const std::regex include(R"(^\s*#\s*include\s*"([a-z_]+)/[^"]+")");
@@ -132,42 +235,54 @@ TEST_CASE("the layer table itself has no cycle", "[architecture]") {
   CHECK(cycle.empty());
 }
 
-TEST_CASE("a table with an owner is read and written by its owner only") {
-  // SQL naming a table, outside db/schema.cpp (which defines them all).
-  const std::map<std::string, std::set<std::string>> owners = {
-      {"surfaces", {"db/surfaces.cpp"}},
-      {"type_aliases", {"db/aliases.cpp"}},
-      // resolve_type's rule "a stored VR type wins over an alias" probes the types that
-      // placements, models and entities hold (db/aliases.cpp).
-      {"placements", {"db/placements.cpp", "db/aliases.cpp"}},
-      // `placekb stats` sums the chunks' sample counts (the n column, not the layout).
-      {"pose_chunks", {"db/poses.cpp", "cli/cmd_stats.cpp"}},
-      {"models", {"learner/model.cpp", "db/aliases.cpp"}},
-      {"model_components", {"learner/model.cpp"}},
-      {"model_relations", {"learner/model.cpp"}},
-      // Ontologies (SPEC §9): the reasoner's type matching and placekb_rdf/3 read the
-      // closure, the triples and the ontology names.
-      {"ontologies", {"db/ontology.cpp", "reasoner/query.cpp"}},
-      {"ontology_subclass", {"db/ontology.cpp"}},
-      {"class_closure", {"db/ontology.cpp", "reasoner/query.cpp"}},
-      {"namespaces", {"db/ontology.cpp"}},
-      {"rdf_triples", {"db/ontology.cpp", "reasoner/query.cpp"}},
-      {"footprints", {"learner/footprint.cpp"}},
-      {"placement_classes", {"learner/arrangement_store.cpp"}},
-      {"seats", {"learner/arrangement_store.cpp"}},
-      {"arrangement_models", {"learner/arrangement_store.cpp"}},
-      {"arrangement_components", {"learner/arrangement_store.cpp"}},
-  };
-  const std::regex sql(R"re(\b(FROM|JOIN|INTO|UPDATE)\s+([a-z_]+)\b)re");
-  for (const auto& file :
-       sources({"base", "db", "ingest", "reasoner", "learner", "prolog", "cli"})) {
-    if (file == "db/schema.cpp") continue;
-    const std::string text = read_file(kRoot / file);
-    for (std::sregex_iterator it(text.begin(), text.end(), sql), end; it != end; ++it) {
-      auto owner = owners.find((*it)[2]);
-      if (owner == owners.end()) continue;
-      INFO(file.string() << ": " << it->str());
-      CHECK(owner->second.count(file.string()) == 1);
+TEST_CASE("every table of db/schema.cpp has a row in the owner table", "[architecture]") {
+  const auto owners = read_owners(read_file(kRoot / "docs/architecture.md"));
+  const auto tables = schema_tables();
+  CHECK(tables.size() > 10);  // the pattern saw the schema
+  for (const auto& t : tables) {
+    INFO("table " << t << " is created by db/schema.cpp but has no owner row");
+    CHECK(owners.count(t) == 1);
+  }
+  for (const auto& [t, row] : owners) {
+    INFO("owner row for " << t);
+    CHECK(tables.count(t) == 1);  // a row for a table that no longer exists is stale
+    for (const auto& f : row.owners) {
+      INFO(f);
+      CHECK(fs::is_regular_file(kRoot / f));
+    }
+    for (const auto& f : row.others) {
+      INFO(f);
+      CHECK(fs::is_regular_file(kRoot / f));
+    }
+  }
+}
+
+TEST_CASE("a table with an owner is read and written by the files its row names only",
+          "[architecture]") {
+  const auto owners = read_owners(read_file(kRoot / "docs/architecture.md"));
+  const auto folders = layer_folders();
+  // The check covers every folder of the layer table, ros/ and generator/ too.
+  for (const char* f : {"ros", "generator", "cli", "prolog"})
+    REQUIRE(std::find(folders.begin(), folders.end(), f) != folders.end());
+  std::map<std::string, std::set<std::string>> named;  // table -> files whose SQL names it
+  for (const auto& use : sql_uses(folders)) {
+    auto row = owners.find(use.table);
+    if (row == owners.end()) continue;  // a word after FROM that is no table (prose, CTEs)
+    named[use.table].insert(use.file);
+    INFO(use.file << ": " << use.text);
+    CHECK((row->second.owners.count(use.file) + row->second.others.count(use.file)) == 1);
+  }
+  // The owner is the module that reads and writes its table; one whose SQL never names it
+  // (the table moved, the row did not) is stale, and so is an "other" file that no longer
+  // names it.
+  for (const auto& [t, row] : owners) {
+    for (const auto& f : row.owners) {
+      INFO(t << ": owner " << f << " has no SQL naming it");
+      CHECK(named[t].count(f) == 1);
+    }
+    for (const auto& f : row.others) {
+      INFO(t << ": " << f << " is listed but its SQL does not name it");
+      CHECK(named[t].count(f) == 1);
     }
   }
 }
