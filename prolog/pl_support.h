@@ -21,8 +21,8 @@
 // Exceptions that SWI-Prolog itself raises in a PL_* call (resource errors; see check())
 // keep SWI-Prolog's shape.
 //
-// Adding a predicate: write it in the file of its concern (store4pl, ingest4pl,
-// knowrob4pl, learn4pl, costmap4pl), add it to that file's install_xxx()
+// Adding a predicate: write it in the file of its concern (prolog/placekb4pl.cpp lists
+// them), add it to that file's install_xxx()
 // (pl_install.h) and to the export list of prolog/placekb.pl:
 //
 //   foreign_t pl_my_pred(term_t a0, int, control_t ctx) {        // my_pred(+Type, -N)
