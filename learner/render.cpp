@@ -1,112 +1,27 @@
-// Pictures of a placement answer and of a seat layout (learner/render.h). One file past
-// 500 lines on purpose: both pictures draw through the same private cairo plumbing (the
-// function table loaded at run time, colours, the map layout, arrows, outlines, the PNG
-// and SVG writers), which would otherwise become a header of its own for two callers.
+// Pictures of a placement answer (learner/render.h): the heat map of its grid, the
+// components' ellipses and sampled yaw arrows, the placed objects and keep-out, the legend.
+// The cairo plumbing both pictures share is learner/render_cairo.h; the seat layout's
+// picture is learner/render_seats.cpp.
 #include "learner/render.h"
 
-#include <cairo-svg.h>
-#include <cairo.h>
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Core>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <numbers>
 #include <set>
 
-#include "base/dynlib.h"
+#include "learner/render_cairo.h"
 #include "learner/sampling.h"
 
 namespace placekb::learner {
 
 namespace {
 
-// cairo is loaded on first use (base/dynlib.h): only a picture needs it, and it brings
-// X11, fontconfig and freetype into every process that links it.
-#define PLACEKB_CAIRO_FUNCTIONS(X)  \
-  X(cairo_arc)                      \
-  X(cairo_create)                   \
-  X(cairo_destroy)                  \
-  X(cairo_fill)                     \
-  X(cairo_get_source)               \
-  X(cairo_image_surface_create)     \
-  X(cairo_image_surface_get_data)   \
-  X(cairo_image_surface_get_stride) \
-  X(cairo_line_to)                  \
-  X(cairo_move_to)                  \
-  X(cairo_new_path)                 \
-  X(cairo_paint)                    \
-  X(cairo_pattern_set_filter)       \
-  X(cairo_rectangle)                \
-  X(cairo_restore)                  \
-  X(cairo_rotate)                   \
-  X(cairo_save)                     \
-  X(cairo_scale)                    \
-  X(cairo_select_font_face)         \
-  X(cairo_set_dash)                 \
-  X(cairo_set_font_size)            \
-  X(cairo_set_line_width)           \
-  X(cairo_set_source_rgb)           \
-  X(cairo_set_source_rgba)          \
-  X(cairo_set_source_surface)       \
-  X(cairo_show_text)                \
-  X(cairo_status)                   \
-  X(cairo_status_to_string)         \
-  X(cairo_stroke)                   \
-  X(cairo_surface_destroy)          \
-  X(cairo_surface_finish)           \
-  X(cairo_surface_flush)            \
-  X(cairo_surface_mark_dirty)       \
-  X(cairo_surface_status)           \
-  X(cairo_surface_write_to_png)     \
-  X(cairo_svg_surface_create)       \
-  X(cairo_translate)
-PLACEKB_DYNLIB_API(CairoApi, "libcairo.so.2", "drawing costmap pictures", PLACEKB_CAIRO_FUNCTIONS)
-const CairoApi& cairo() {
-  return CairoApi_load();
-}
-
-constexpr double kMargin = 30;    // px around the map
-constexpr double kLegendW = 340;  // px for the legend on the right
-constexpr double kMinMapH = 420;  // px: the legend needs room
-
-struct Rgb {
-  double r, g, b;
-};
-
-// Component outline colours (Tableau 10).
-constexpr std::array<Rgb, 10> kPalette{{{0.12, 0.47, 0.71},
-                                        {1.00, 0.50, 0.05},
-                                        {0.17, 0.63, 0.17},
-                                        {0.84, 0.15, 0.16},
-                                        {0.58, 0.40, 0.74},
-                                        {0.55, 0.34, 0.29},
-                                        {0.89, 0.47, 0.76},
-                                        {0.50, 0.50, 0.50},
-                                        {0.74, 0.74, 0.13},
-                                        {0.09, 0.75, 0.81}}};
-
-// Past the base palette, hues step by the golden angle and lightness alternates, so that
-// no two indices share a colour however many types or components there are.
-Rgb palette(int i) {
-  if (i < 0) i = 0;
-  if (static_cast<size_t>(i) < kPalette.size()) return kPalette[static_cast<size_t>(i)];
-  const int j = i - static_cast<int>(kPalette.size());
-  const double h = std::fmod(0.07 + j * 0.381966, 1.0) * 6;  // sextant of the hue circle
-  const double v = j % 2 ? 0.55 : 0.80, sat = j % 3 == 2 ? 0.55 : 0.85;
-  const double c = v * sat, x = c * (1 - std::abs(std::fmod(h, 2.0) - 1)), m = v - c;
-  const int sx = static_cast<int>(h);
-  const Rgb rgb = sx == 0   ? Rgb{c, x, 0}
-                  : sx == 1 ? Rgb{x, c, 0}
-                  : sx == 2 ? Rgb{0, c, x}
-                  : sx == 3 ? Rgb{0, x, c}
-                  : sx == 4 ? Rgb{x, 0, c}
-                            : Rgb{c, 0, x};
-  return {rgb.r + m, rgb.g + m, rgb.b + m};
-}
+using namespace picture;
 
 // A perceptual ramp (magma-like, from white through yellow and orange to dark purple)
 // so that 0 is the paper colour and 1 stands out.
@@ -122,67 +37,6 @@ Rgb heat(double v) {
   const auto& a = stops[i];
   const auto& b = stops[i + 1];
   return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t};
-}
-
-struct Layout {
-  Box world;  // the map area in metres
-  double s;   // px per metre
-  double map_w, map_h, width, height;
-  double px(double x) const { return kMargin + (x - world.xmin) * s; }
-  double py(double y) const { return kMargin + (world.ymax - y) * s; }
-};
-
-Layout layout(const PlacementAnswer& cm, const Grid& grid, const RenderOptions& o) {
-  Box w;
-  bool any = false;
-  auto add = [&](const Box& b) {
-    if (!any) {
-      w = b;
-      any = true;
-      return;
-    }
-    w.xmin = std::min(w.xmin, b.xmin);
-    w.ymin = std::min(w.ymin, b.ymin);
-    w.xmax = std::max(w.xmax, b.xmax);
-    w.ymax = std::max(w.ymax, b.ymax);
-  };
-  if (grid.cols > 0)
-    add({grid.origin_x, grid.origin_y, grid.origin_x + grid.cols * grid.resolution,
-         grid.origin_y + grid.rows * grid.resolution});
-  if (!cm.components.empty()) add(sigma_box(cm.components, 3));
-  if (cm.surface_box) add(*cm.surface_box);
-  for (const auto& p : cm.placed) add({p.x - 0.05, p.y - 0.05, p.x + 0.05, p.y + 0.05});
-  for (const auto& k : cm.keepout) {
-    const double r = 0.5 * std::hypot(k.footprint.length, k.footprint.width);
-    add({k.x - r, k.y - r, k.x + r, k.y + r});
-  }
-  if (!any) w = {-0.5, -0.5, 0.5, 0.5};
-  const double pad = 0.05;
-  w = {w.xmin - pad, w.ymin - pad, w.xmax + pad, w.ymax + pad};
-  Layout l;
-  l.world = w;
-  l.s = o.pixels_per_metre > 0 ? o.pixels_per_metre : 320;
-  // Keep pictures of a sane size whatever the extent: 200..1400 px for the map.
-  const double longest = std::max(w.xmax - w.xmin, w.ymax - w.ymin);
-  l.s = std::clamp(l.s, 200 / longest, 1400 / longest);
-  l.map_w = (w.xmax - w.xmin) * l.s;
-  l.map_h = (w.ymax - w.ymin) * l.s;
-  l.width = std::ceil(l.map_w + 2 * kMargin + kLegendW);
-  l.height = std::ceil(std::max(l.map_h, kMinMapH) + 2 * kMargin);
-  return l;
-}
-
-void set(cairo_t* cr, Rgb c, double a = 1) {
-  cairo().cairo_set_source_rgba(cr, c.r, c.g, c.b, a);
-}
-
-void text(cairo_t* cr, double x, double y, const std::string& s, double size = 12,
-          bool bold = false) {
-  cairo().cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
-                                 bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
-  cairo().cairo_set_font_size(cr, size);
-  cairo().cairo_move_to(cr, x, y);
-  cairo().cairo_show_text(cr, s.c_str());
 }
 
 void draw_heat(cairo_t* cr, const Layout& l, const Grid& g) {
@@ -212,82 +66,6 @@ void draw_heat(cairo_t* cr, const Layout& l, const Grid& g) {
   cairo().cairo_rectangle(cr, 0, 0, g.cols, g.rows);
   cairo().cairo_fill(cr);
   cairo().cairo_restore(cr);
-}
-
-void draw_ellipses(cairo_t* cr, const Layout& l, const Component& c, Rgb colour,
-                   bool label = true) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(c.cov);
-  const Eigen::Vector2d ev = es.eigenvalues().cwiseMax(0.0);
-  const Eigen::Vector2d major = es.eigenvectors().col(1);
-  // In device space y points down, so the angle flips sign.
-  const double angle = -std::atan2(major.y(), major.x());
-  for (int k = 1; k <= 3; ++k) {
-    const double a = k * std::sqrt(ev(1)) * l.s, b = k * std::sqrt(ev(0)) * l.s;
-    if (!(a > 0) || !(b > 0)) continue;
-    cairo().cairo_save(cr);
-    cairo().cairo_translate(cr, l.px(c.mean.x()), l.py(c.mean.y()));
-    cairo().cairo_rotate(cr, angle);
-    cairo().cairo_scale(cr, a, b);
-    cairo().cairo_new_path(cr);
-    cairo().cairo_arc(cr, 0, 0, 1, 0, 2 * std::numbers::pi);
-    cairo().cairo_restore(cr);
-    set(cr, colour, k == 1 ? 1.0 : k == 2 ? 0.75 : 0.5);
-    cairo().cairo_set_line_width(cr, k == 1 ? 2.0 : 1.2);
-    const double dash[] = {5, 3};
-    cairo().cairo_set_dash(cr, dash, k == 3 ? 2 : 0, 0);
-    cairo().cairo_stroke(cr);
-  }
-  cairo().cairo_set_dash(cr, nullptr, 0, 0);
-  set(cr, colour);
-  cairo().cairo_arc(cr, l.px(c.mean.x()), l.py(c.mean.y()), 3, 0, 2 * std::numbers::pi);
-  cairo().cairo_fill(cr);
-  if (!label) return;
-  set(cr, {0, 0, 0});
-  text(cr, l.px(c.mean.x()) + 5, l.py(c.mean.y()) - 5, fmt::format("{}", c.index), 12, true);
-}
-
-void arrow(cairo_t* cr, double x0, double y0, double yaw, double len) {
-  // Device space: y down, so the direction's y flips.
-  const double dx = std::cos(yaw), dy = -std::sin(yaw);
-  const double x1 = x0 + dx * len, y1 = y0 + dy * len;
-  cairo().cairo_move_to(cr, x0, y0);
-  cairo().cairo_line_to(cr, x1, y1);
-  cairo().cairo_stroke(cr);
-  const double h = std::max(4.0, len * 0.35), spread = 0.45;
-  for (double side : {spread, -spread}) {
-    const double ax = std::cos(std::atan2(dy, dx) + std::numbers::pi + side);
-    const double ay = std::sin(std::atan2(dy, dx) + std::numbers::pi + side);
-    cairo().cairo_move_to(cr, x1, y1);
-    cairo().cairo_line_to(cr, x1 + ax * h, y1 + ay * h);
-  }
-  cairo().cairo_stroke(cr);
-}
-
-// A legend entry's colour: a ring left of the text line at baseline ly.
-void legend_swatch(cairo_t* cr, double lx, double ly, Rgb colour) {
-  set(cr, colour);
-  cairo().cairo_set_line_width(cr, 2);
-  cairo().cairo_new_path(cr);
-  cairo().cairo_arc(cr, lx + 7, ly - 4, 6, 0, 2 * std::numbers::pi);
-  cairo().cairo_stroke(cr);
-}
-
-// The map area's light background.
-void draw_map_area(cairo_t* cr, const Layout& l) {
-  cairo().cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
-  cairo().cairo_rectangle(cr, kMargin, kMargin, l.map_w, l.map_h);
-  cairo().cairo_fill(cr);
-}
-
-// The surface's (table's) outline, where known.
-void draw_outline(cairo_t* cr, const Layout& l, const std::optional<Box>& box) {
-  if (!box) return;
-  const auto& b = *box;
-  cairo().cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
-  cairo().cairo_set_line_width(cr, 2.5);
-  cairo().cairo_rectangle(cr, l.px(b.xmin), l.py(b.ymax), (b.xmax - b.xmin) * l.s,
-                          (b.ymax - b.ymin) * l.s);
-  cairo().cairo_stroke(cr);
 }
 
 // The path of a footprint at (x, y): a box along its yaw, or (no yaw: the circle the
@@ -568,109 +346,6 @@ void draw(cairo_t* cr, const PlacementAnswer& cm, const Grid& g, const RenderOpt
   }
 }
 
-void check(cairo_status_t st, const std::string& path) {
-  if (st != CAIRO_STATUS_SUCCESS)
-    throw Error(Error::Kind::InvalidInput, fmt::format("{}: cannot write picture: {}", path,
-                                                       cairo().cairo_status_to_string(st)));
-}
-
-}  // namespace
-
-namespace {
-
-// Writes one picture of layout l to path, as PNG or SVG, drawn by draw(cr).
-template <class Draw>
-void write_picture(const Layout& l, const std::string& path, bool svg, Draw&& draw) {
-  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surf(
-      svg ? cairo().cairo_svg_surface_create(path.c_str(), l.width, l.height)
-          : cairo().cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(l.width),
-                                               static_cast<int>(l.height)),
-      cairo().cairo_surface_destroy);
-  check(cairo().cairo_surface_status(surf.get()), path);
-  {
-    std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo().cairo_create(surf.get()),
-                                                          cairo().cairo_destroy);
-    draw(cr.get());
-    check(cairo().cairo_status(cr.get()), path);
-  }
-  if (svg) {
-    cairo().cairo_surface_finish(surf.get());
-    check(cairo().cairo_surface_status(surf.get()), path);
-  } else {
-    cairo().cairo_surface_flush(surf.get());
-    check(cairo().cairo_surface_write_to_png(surf.get(), path.c_str()), path);
-  }
-}
-
-// The seat picture's map area: everything its table, seats and components cover.
-Layout seat_layout(const SeatPicture& pic) {
-  PlacementAnswer cm;
-  for (const auto& t : pic.types)
-    cm.components.insert(cm.components.end(), t.components.begin(), t.components.end());
-  cm.surface_box = pic.table;
-  for (const auto& s : pic.seats) {
-    PlacementAnswer::Placed p;
-    p.x = s.x;
-    p.y = s.y;
-    cm.placed.push_back(p);
-  }
-  RenderOptions o;
-  o.pixels_per_metre = pic.pixels_per_metre;
-  return layout(cm, Grid{}, o);
-}
-
-void draw_seats(cairo_t* cr, const SeatPicture& pic, const Layout& l) {
-  cairo().cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo().cairo_paint(cr);
-  draw_map_area(cr, l);
-  draw_outline(cr, l, pic.table);
-  for (size_t t = 0; t < pic.types.size(); ++t)
-    for (const auto& c : pic.types[t].components)
-      draw_ellipses(cr, l, c, palette(static_cast<int>(t)), /*label=*/false);
-  for (size_t i = 0; i < pic.seats.size(); ++i) {
-    const auto& s = pic.seats[i];
-    const double x = l.px(s.x), y = l.py(s.y);
-    cairo().cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo().cairo_new_path(cr);
-    cairo().cairo_arc(cr, x, y, 6, 0, 2 * std::numbers::pi);
-    cairo().cairo_fill(cr);
-    cairo().cairo_set_line_width(cr, 2.5);
-    arrow(cr, x, y, s.facing, 0.12 * l.s);
-    // The index behind the seat, on the person's side.
-    const double bx = x - std::cos(s.facing) * 22, by = y + std::sin(s.facing) * 22;
-    text(cr, bx - 4, by + 5, fmt::format("{}", i), 14, true);
-  }
-  double lx = kMargin * 2 + l.map_w, ly = kMargin + 6;
-  cairo().cairo_set_source_rgb(cr, 0, 0, 0);
-  text(cr, lx, ly, pic.title, 15, true);
-  ly += 18;
-  text(cr, lx, ly, pic.subtitle, 10);
-  ly += 24;
-  cairo().cairo_set_line_width(cr, 2.5);
-  arrow(cr, lx + 2, ly - 4, 0, 18);
-  text(cr, lx + 26, ly, "seat: facing into the table, index behind", 10);
-  ly += 20;
-  for (const auto& s : pic.seats) {
-    const size_t i = static_cast<size_t>(&s - pic.seats.data());
-    text(cr, lx, ly,
-         fmt::format("seat {}  ({:.3f}, {:.3f})  facing {:.2f}  weight {:.3f}", i, s.x, s.y,
-                     s.facing, s.weight),
-         10);
-    ly += 14;
-  }
-  ly += 10;
-  for (size_t t = 0; t < pic.types.size(); ++t) {
-    legend_swatch(cr, lx, ly, palette(static_cast<int>(t)));
-    cairo().cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, lx + 20, ly,
-         fmt::format("{} ({} components)", pic.types[t].type, pic.types[t].components.size()), 10);
-    ly += 16;
-    if (ly > l.height - 40) break;
-  }
-  ly += 8;
-  text(cr, lx, ly, "ellipses: 1, 2, 3 sigma (dashed)", 10);
-}
-
 }  // namespace
 
 void render_png(const PlacementAnswer& cm, const Grid& grid, const std::string& path,
@@ -683,16 +358,6 @@ void render_svg(const PlacementAnswer& cm, const Grid& grid, const std::string& 
                 const RenderOptions& opts) {
   const Layout l = layout(cm, grid, opts);
   write_picture(l, path, true, [&](cairo_t* cr) { draw(cr, cm, grid, opts, l); });
-}
-
-void render_seats_png(const SeatPicture& pic, const std::string& path) {
-  const Layout l = seat_layout(pic);
-  write_picture(l, path, false, [&](cairo_t* cr) { draw_seats(cr, pic, l); });
-}
-
-void render_seats_svg(const SeatPicture& pic, const std::string& path) {
-  const Layout l = seat_layout(pic);
-  write_picture(l, path, true, [&](cairo_t* cr) { draw_seats(cr, pic, l); });
 }
 
 }  // namespace placekb::learner
