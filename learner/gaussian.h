@@ -1,12 +1,16 @@
-// The planar normal density, written once. As scikit-learn's _estimate_log_gaussian_prob
-// it goes through the upper-triangular Cholesky factor U of the precision (precision =
-// U U^T, no covariance is inverted):
+// The planar normal density. As scikit-learn's _estimate_log_gaussian_prob it goes
+// through the upper-triangular Cholesky factor U of the precision (precision = U U^T, no
+// covariance is inverted):
 //   N(x; mu, Sigma) = det U / (2 pi) * exp(-|U^T (x - mu)|^2 / 2),
 //   log(w N(x; mu, Sigma)) = ln w + ln det U - ln(2 pi) - |U^T (x - mu)|^2 / 2.
-// The E-step (learner/gmm.cpp), the costmap's coverage and density (learner/costmap.cpp),
-// its grid (learner/grid.cpp: a per-row form of the same precision and offset) and
-// held-out scoring (learner/evaluate.cpp) all start from PrecisionFactor below, in the
-// log form or the plain one. A covariance that is not positive definite has no density.
+// The E-step (learner/gmm.cpp), the arrangement's held-out scores of a relative mixture
+// (learner/relative_mixture.cpp), the costmap's coverage and density
+// (learner/costmap.cpp), its grid (learner/grid.cpp: a per-row form of the same precision
+// and offset) and held-out scoring (learner/evaluate.cpp) all start from PrecisionFactor
+// below, in the log form or the plain one. (The arrangement's conditional costmap,
+// learner/arrangement.cpp, still scores a placed object against the seats with its own
+// closed form; docs/architecture.md lists it.) A covariance that is not positive definite
+// has no density.
 #pragma once
 
 #include <Eigen/Core>
