@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -392,7 +393,9 @@ Mix select(const Data& d, const std::vector<double>& q, uint64_t seed, int kmax,
       sd += dv * dv;
     }
     sd = n > 1 ? std::sqrt(sd / (n - 1)) : 0;
-    if (md >= -sd / std::sqrt(static_cast<double>(n))) {
+    // 1e-9 nats: a candidate whose fit is the best one (extra components that duplicate
+    // others) differs from it by rounding only, and the simpler must win.
+    if (md >= -sd / std::sqrt(static_cast<double>(n)) - 1e-9) {
       pick = c;
       break;
     }
