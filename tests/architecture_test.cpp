@@ -286,3 +286,23 @@ TEST_CASE("a table with an owner is read and written by the files its row names 
     }
   }
 }
+
+TEST_CASE("every file of learner/ and prolog/ is named in docs/architecture.md", "[architecture]") {
+  // The document says what each file of the two folders that grew most is for; a new file
+  // is written into it when it is made. A file counts as named when the document has it in
+  // backticks by its stem (`seats`), its name (`seats.cpp`) or its path (`learner/seats`).
+  const std::string doc = read_file(kRoot / "docs/architecture.md");
+  for (const char* folder : {"learner", "prolog"}) {
+    for (const auto& e : fs::directory_iterator(kRoot / folder)) {
+      const auto ext = e.path().extension();
+      if (!e.is_regular_file() || (ext != ".h" && ext != ".cpp" && ext != ".pl")) continue;
+      const std::string stem = e.path().stem().string(), name = e.path().filename().string();
+      const std::string path = std::string(folder) + "/" + stem;
+      const bool named = doc.find("`" + stem + "`") != std::string::npos ||
+                         doc.find("`" + name + "`") != std::string::npos ||
+                         doc.find("`" + path) != std::string::npos;
+      INFO(folder << "/" << name << " is not named in docs/architecture.md");
+      CHECK(named);
+    }
+  }
+}
