@@ -31,23 +31,6 @@ constexpr double kChi2Explained = 13.82;
 using V2 = Eigen::Vector2d;
 using M2 = Eigen::Matrix2d;
 
-double log_gauss(const V2& z, const V2& mu, const M2& c) {
-  const double dx = z.x() - mu.x(), dy = z.y() - mu.y();
-  const double a = c(0, 0), b = c(0, 1), d = c(1, 1);
-  const double det = a * d - b * b;
-  if (!(det > 0)) return -kInf;
-  const double q = (d * dx * dx - 2 * b * dx * dy + a * dy * dy) / det;
-  return -0.5 * q - 0.5 * std::log(det) - std::log(2 * kPi);
-}
-
-double mahalanobis2(const V2& z, const V2& mu, const M2& c) {
-  const double dx = z.x() - mu.x(), dy = z.y() - mu.y();
-  const double a = c(0, 0), b = c(0, 1), d = c(1, 1);
-  const double det = a * d - b * b;
-  if (!(det > 0)) return kInf;
-  return (d * dx * dx - 2 * b * dx * dy + a * dy * dy) / det;
-}
-
 double lse(const std::vector<double>& a) {
   return log_sum_exp(std::span<const double>(a.data(), a.size()));
 }
@@ -109,8 +92,11 @@ ArrangementCostmap arrangement_costmap(const Arrangement& a, const std::string& 
       double d2 = kInf;
       std::vector<double> lp;
       for (const auto& c : pm->components) {
-        d2 = std::min(d2, mahalanobis2(z, c.mean, c.cov));
-        lp.push_back(std::log(c.weight) + log_gauss(z, c.mean, c.cov));
+        // learner/gaussian's density: its precision factor gives the Mahalanobis length too.
+        const auto t = log_density_term(c.mean, c.cov, c.weight);
+        if (!t) continue;
+        d2 = std::min(d2, t->u.sq_norm(z.x() - c.mean.x(), z.y() - c.mean.y()));
+        lp.push_back((*t)(z.x(), z.y()));
       }
       const double l = lse(lp);
       if (d2 <= kChi2Explained && l > bs) best = static_cast<int>(s), bs = l;

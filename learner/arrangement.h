@@ -16,7 +16,8 @@
 //    and covariance floor are chosen by held-out likelihood (relative_mixture.h);
 //  - learner/arrangement_fit.cpp: fitting a key: seats, class shapes, per-type models,
 //    the offsets of each type from each anchor type at the same seat;
-//  - learner/arrangement.cpp: the conditional costmap and the keep-out;
+//  - learner/arrangement.cpp: the conditional costmap (which seats, which anchor);
+//  - learner/keepout.cpp: the keep-out: overlap, sampling that avoids it, the grid mask;
 //  - learner/arrangement_store.cpp: the tables, fitting every key, the placing order.
 //
 // Density. A seat-bound type t has one relative mixture (pi_k, mu_k, S_k) pooled over the

@@ -1,3 +1,7 @@
+// The evaluation of learner/evaluate.h in one file, past the ~500 lines the rest keeps
+// to: its three parts share the fold split, the footprint table, the planner loop and
+// the report structs, and reading (a) beside (b) and (c) is how the figures are checked
+// against each other; splitting them would spread one method over three files.
 #include "learner/evaluate.h"
 
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-// Numbers instead of pictures (issue 6): how well the learned placement models predict
+// Numbers instead of pictures: how well the learned placement models predict
 // held-out demonstrations, and how a table-setting planner that uses them fares.
 //
 // (a) Held-out fit. The complete placements of one key are split into folds:

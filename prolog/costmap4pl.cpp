@@ -1,6 +1,10 @@
 // Placement queries from Prolog (SPEC §6): placement_costmap/3, costmap_sample/2,3,
 // costmap_samples/3,4, costmap_value/4, symbolic_location/3, and costmap_seed/1.
 //
+// Longer than the other foreign files: every placement predicate converts the same
+// costmap term both ways (answer to term, term back to components, keep-out and grid),
+// and those converters are kept beside the predicates that use them.
+//
 // Each thread keeps one learner::PlacementEngine on its connection to the current store,
 // so that repeated queries read models, arrangements, relations and aliases from memory
 // (the engines revalidate their caches against the store on every call). Which model
