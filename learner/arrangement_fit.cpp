@@ -19,6 +19,7 @@
 
 #include "base/error.h"
 #include "learner/arrangement.h"
+#include "learner/parallel.h"
 #include "learner/relative_mixture.h"
 #include "learner/seats.h"
 
@@ -155,15 +156,22 @@ Arrangement fit_arrangement(const std::vector<ArrangementPoint>& points, const C
   std::set<std::string> cls_names;
   for (const auto& [t, _] : by) cls_names.insert(class_of(classes, t));
   cls_names.erase("other");
-  for (const auto& c : cls_names) {
-    std::vector<const std::vector<seats::Point>*> parts;
-    size_t n = 0;
-    for (const auto& [t, v] : by)
-      if (class_of(classes, t) == c) parts.push_back(&v), n += v.size();
-    if (n < 4) continue;
-    const bool shared = c == "shared";
-    class_models[c] =
-        relmix::select(class_data(parts, shared), qof(shared), opt.seed, kMaxK, nullptr);
+  {
+    // Independent fits (each seeded by opt.seed alone): on both cores, the same models.
+    const std::vector<std::string> names(cls_names.begin(), cls_names.end());
+    std::vector<std::optional<relmix::Mix>> fits(names.size());
+    parallel_for(names.size(), [&](size_t i) {
+      const std::string& c = names[i];
+      std::vector<const std::vector<seats::Point>*> parts;
+      size_t n = 0;
+      for (const auto& [t, v] : by)
+        if (class_of(classes, t) == c) parts.push_back(&v), n += v.size();
+      if (n < 4) return;
+      const bool shared = c == "shared";
+      fits[i] = relmix::select(class_data(parts, shared), qof(shared), opt.seed, kMaxK, nullptr);
+    });
+    for (size_t i = 0; i < names.size(); ++i)
+      if (fits[i]) class_models[names[i]] = std::move(*fits[i]);
   }
 
   // data: what the type's model was fitted on (its seat per placement)
@@ -187,25 +195,40 @@ Arrangement fit_arrangement(const std::vector<ArrangementPoint>& points, const C
   };
 
   std::map<std::string, relmix::Data> fitted_on;
-  for (const auto& [t, ps] : by) {
-    const std::string c = class_of(classes, t);
-    bool shared = c == "shared";
-    relmix::Mix m;
-    relmix::Data d;
-    if (c == "other") {
-      if (ps.size() < 4) continue;
-      double s0 = -kInf, s1 = -kInf;
-      relmix::Data d0, d1;
-      relmix::Mix a = fit_type(t, ps, false, &s0, d0), b = fit_type(t, ps, true, &s1, d1);
-      shared = s1 > s0;
-      m = shared ? std::move(b) : std::move(a);
-      d = shared ? std::move(d1) : std::move(d0);
-    } else {
-      if (ps.size() < 2) continue;
-      m = fit_type(t, ps, shared, nullptr, d);
+  {
+    struct Fitted {
+      bool ok = false, shared = false;
+      relmix::Mix m;
+      relmix::Data d;
+    };
+    std::vector<const std::pair<const std::string, std::vector<seats::Point>>*> jobs;
+    for (const auto& e : by) jobs.push_back(&e);
+    std::vector<Fitted> out(jobs.size());
+    parallel_for(jobs.size(), [&](size_t i) {
+      const auto& [t, ps] = *jobs[i];
+      const std::string c = class_of(classes, t);
+      Fitted& f = out[i];
+      f.shared = c == "shared";
+      if (c == "other") {
+        if (ps.size() < 4) return;
+        double s0 = -kInf, s1 = -kInf;
+        relmix::Data d0, d1;
+        relmix::Mix a = fit_type(t, ps, false, &s0, d0), b = fit_type(t, ps, true, &s1, d1);
+        f.shared = s1 > s0;
+        f.m = f.shared ? std::move(b) : std::move(a);
+        f.d = f.shared ? std::move(d1) : std::move(d0);
+      } else {
+        if (ps.size() < 2) return;
+        f.m = fit_type(t, ps, f.shared, nullptr, f.d);
+      }
+      f.ok = true;
+    });
+    for (size_t i = 0; i < jobs.size(); ++i) {
+      if (!out[i].ok) continue;
+      const auto& [t, ps] = *jobs[i];
+      A.models[t] = to_rel(out[i].m, t, out[i].shared, static_cast<int>(ps.size()));
+      if (!out[i].shared) fitted_on[t] = std::move(out[i].d);
     }
-    A.models[t] = to_rel(m, t, shared, static_cast<int>(ps.size()));
-    if (!shared) fitted_on[t] = std::move(d);
   }
 
   // the seat of every seat-bound training placement: the one its model was fitted with
@@ -225,139 +248,154 @@ Arrangement fit_arrangement(const std::vector<ArrangementPoint>& points, const C
   std::vector<std::string> seat_types;
   for (const auto& [t, rm] : A.models)
     if (!rm.table) seat_types.push_back(t);
-  for (const auto& o : seat_types) {
-    for (const auto& a : seat_types) {
-      if (a == o) continue;
-      auto samples = [&](const std::set<std::string>& anchors, std::vector<V2>& D,
-                         std::vector<size_t>& seat, std::vector<std::optional<int64_t>>& grp,
-                         std::vector<std::optional<double>>& yaw) {
-        for (size_t s = 0; s < at.size(); ++s) {
-          std::vector<const At*> os, as;
-          for (const auto& e : at[s]) {
-            if (e.p->type == o) os.push_back(&e);
-            if (anchors.count(e.p->type)) as.push_back(&e);
-          }
-          if (os.empty() || as.empty()) continue;
-          // Offset yaws are relative to the seat's facing; the table frame's facing is
-          // pi/2, which make_data below subtracts, so it is added back here.
-          auto rel_yaw = [&](const At* e) {
-            return e->p->yaw ? std::optional<double>(*e->p->yaw - frames[s].th + table[0].th)
-                             : std::nullopt;
-          };
-          if (episodic) {
-            for (const At* eo : os)
-              for (const At* ea : as)
-                if (ea->p->ep == eo->p->ep) {
-                  D.push_back(eo->z - ea->z);
-                  seat.push_back(s);
-                  grp.push_back(eo->p->ep);
-                  yaw.push_back(rel_yaw(eo));
-                }
-          } else {
-            V2 za = V2::Zero();
-            for (const At* ea : as) za += ea->z / static_cast<double>(as.size());
-            for (const At* eo : os) {
-              D.push_back(eo->z - za);
-              seat.push_back(s);
-              grp.push_back(std::nullopt);
-              yaw.push_back(rel_yaw(eo));
-            }
-          }
+  struct OffsetFit {
+    std::optional<RelModel> pooled;
+    std::vector<std::pair<int, RelModel>> seats;
+  };
+  std::vector<std::pair<std::string, std::string>> pairs;
+  for (const auto& o : seat_types)
+    for (const auto& a : seat_types)
+      if (a != o) pairs.emplace_back(o, a);
+  std::vector<OffsetFit> offsets(pairs.size());
+  parallel_for(pairs.size(), [&](size_t job) {
+    const std::string& o = pairs[job].first;
+    const std::string& a = pairs[job].second;
+    OffsetFit& res = offsets[job];
+    auto samples = [&](const std::set<std::string>& anchors, std::vector<V2>& D,
+                       std::vector<size_t>& seat, std::vector<std::optional<int64_t>>& grp,
+                       std::vector<std::optional<double>>& yaw) {
+      for (size_t s = 0; s < at.size(); ++s) {
+        std::vector<const At*> os, as;
+        for (const auto& e : at[s]) {
+          if (e.p->type == o) os.push_back(&e);
+          if (anchors.count(e.p->type)) as.push_back(&e);
         }
-      };
-      std::set<std::string> anchors{a};
-      std::vector<V2> D;
-      std::vector<size_t> seat;
-      std::vector<std::optional<int64_t>> grp;
-      std::vector<std::optional<double>> yaw;
-      samples(anchors, D, seat, grp, yaw);
-      std::string src = "type";
-      if (D.size() < kMinPairs) {
-        anchors.clear();
-        for (const auto& t : seat_types)
-          if (class_of(classes, t) == class_of(classes, a) && t != o) anchors.insert(t);
-        D.clear(), seat.clear(), grp.clear(), yaw.clear();
-        samples(anchors, D, seat, grp, yaw);
-        src = "class";
-      }
-      if (D.size() < kMinPairs) continue;
-      // The offsets as points of their own, in one frame (the identity).
-      const relmix::Data od = relmix::make_data(table, D, yaw, grp, std::vector<int>(D.size(), 0));
-      relmix::Mix m;
-      if (episodic) {
-        m = relmix::select(od, {1.0}, opt.seed, kMaxOffsetK, nullptr);
-      } else {
-        // No episodes: o's placements at a seat minus the anchors' mean there. The
-        // covariance is the part of the two within-seat covariances that a shift of the
-        // whole setting cannot explain, |V_o - V_a|, plus the smallest floor.
-        M2 acc = M2::Zero();
-        double wsum = 0;
-        for (size_t s = 0; s < at.size(); ++s) {
-          std::vector<V2> zo, za;
-          for (const auto& e : at[s]) {
-            if (e.p->type == o) zo.push_back(e.z);
-            if (anchors.count(e.p->type)) za.push_back(e.z);
-          }
-          if (zo.size() < 2 || za.size() < 2) continue;
-          Eigen::SelfAdjointEigenSolver<M2> es(relmix::sample_cov(zo) - relmix::sample_cov(za));
-          const double w = static_cast<double>(std::min(zo.size(), za.size()));
-          acc += w * es.eigenvectors() * es.eigenvalues().cwiseAbs().asDiagonal() *
-                 es.eigenvectors().transpose();
-          wsum += w;
-        }
-        const double f = std::end(relmix::kFloors)[-1];  // the smallest floor
-        M2 cov = (wsum > 0 ? M2(acc / wsum) : (D.size() > 1 ? relmix::sample_cov(D) : M2::Zero())) +
-                 f * f * M2::Identity();
-        V2 mean = V2::Zero();
-        for (const auto& d : D) mean += d / static_cast<double>(D.size());
-        m.w = {1.0};
-        m.rel.components = {Gaussian{1.0, mean, cov}};
-        m.choice = "pseudo-pairs";
-      }
-      const std::vector<int> lab = relmix::fit_yaws(m, od);
-      RelModel pooled = to_rel(m, o, false, static_cast<int>(D.size()));
-      pooled.anchor = a;
-      pooled.anchor_class = class_of(classes, a);
-      pooled.seat_weights.clear();
-      if (src == "class") pooled.choice += " (class " + class_of(classes, a) + ")";
-      // per-seat shifts, shrunk toward the pooled offset (empirical Bayes)
-      std::map<size_t, V2> means;
-      std::map<size_t, double> ns;
-      std::map<size_t, int> cnt;
-      for (size_t i = 0; i < D.size(); ++i) {
-        if (!means.count(seat[i])) means[seat[i]] = V2::Zero();  // Eigen does not zero
-        means[seat[i]] += D[i] - m.rel.components[static_cast<size_t>(lab[i])].mean;
-        cnt[seat[i]]++;
-      }
-      for (auto& [s, v] : means) {
-        v /= cnt[s];
+        if (os.empty() || as.empty()) continue;
+        // Offset yaws are relative to the seat's facing; the table frame's facing is
+        // pi/2, which make_data below subtracts, so it is added back here.
+        auto rel_yaw = [&](const At* e) {
+          return e->p->yaw ? std::optional<double>(*e->p->yaw - frames[s].th + table[0].th)
+                           : std::nullopt;
+        };
         if (episodic) {
-          ns[s] = cnt[s];
+          for (const At* eo : os)
+            for (const At* ea : as)
+              if (ea->p->ep == eo->p->ep) {
+                D.push_back(eo->z - ea->z);
+                seat.push_back(s);
+                grp.push_back(eo->p->ep);
+                yaw.push_back(rel_yaw(eo));
+              }
         } else {
-          int na = 0;
-          for (const auto& e : at[s]) na += anchors.count(e.p->type) ? 1 : 0;
-          ns[s] = std::min(cnt[s], std::max(na, 1));
+          V2 za = V2::Zero();
+          for (const At* ea : as) za += ea->z / static_cast<double>(as.size());
+          for (const At* eo : os) {
+            D.push_back(eo->z - za);
+            seat.push_back(s);
+            grp.push_back(std::nullopt);
+            yaw.push_back(rel_yaw(eo));
+          }
         }
       }
-      double within = 0;
-      for (const auto& c : m.rel.components)
-        within += c.cov.trace() / 2 / static_cast<double>(m.rel.components.size());
-      double tau2 = 0;
-      if (means.size() > 1) {
-        double mb = 0, inv = 0;
-        for (const auto& [s, v] : means) mb += v.squaredNorm() / 2, inv += 1 / ns[s];
-        tau2 = std::max(0.0, mb / means.size() - within * inv / means.size());
-      }
-      for (const auto& [s, v] : means) {
-        const double lam = tau2 > 0 ? ns[s] * tau2 / (ns[s] * tau2 + within) : 0.0;
-        RelModel rs = pooled;
-        rs.seat = static_cast<int>(s);
-        rs.n = cnt[s];
-        for (auto& c : rs.components) c.mean += lam * v;
-        A.seat_offsets[{o, a, static_cast<int>(s)}] = std::move(rs);
-      }
-      A.pooled_offsets[{o, a}] = std::move(pooled);
+    };
+    std::set<std::string> anchors{a};
+    std::vector<V2> D;
+    std::vector<size_t> seat;
+    std::vector<std::optional<int64_t>> grp;
+    std::vector<std::optional<double>> yaw;
+    samples(anchors, D, seat, grp, yaw);
+    std::string src = "type";
+    if (D.size() < kMinPairs) {
+      anchors.clear();
+      for (const auto& t : seat_types)
+        if (class_of(classes, t) == class_of(classes, a) && t != o) anchors.insert(t);
+      D.clear(), seat.clear(), grp.clear(), yaw.clear();
+      samples(anchors, D, seat, grp, yaw);
+      src = "class";
     }
+    if (D.size() < kMinPairs) return;
+    // The offsets as points of their own, in one frame (the identity).
+    const relmix::Data od = relmix::make_data(table, D, yaw, grp, std::vector<int>(D.size(), 0));
+    relmix::Mix m;
+    if (episodic) {
+      m = relmix::select(od, {1.0}, opt.seed, kMaxOffsetK, nullptr);
+    } else {
+      // No episodes: o's placements at a seat minus the anchors' mean there. The
+      // covariance is the part of the two within-seat covariances that a shift of the
+      // whole setting cannot explain, |V_o - V_a|, plus the smallest floor.
+      M2 acc = M2::Zero();
+      double wsum = 0;
+      for (size_t s = 0; s < at.size(); ++s) {
+        std::vector<V2> zo, za;
+        for (const auto& e : at[s]) {
+          if (e.p->type == o) zo.push_back(e.z);
+          if (anchors.count(e.p->type)) za.push_back(e.z);
+        }
+        if (zo.size() < 2 || za.size() < 2) continue;
+        Eigen::SelfAdjointEigenSolver<M2> es(relmix::sample_cov(zo) - relmix::sample_cov(za));
+        const double w = static_cast<double>(std::min(zo.size(), za.size()));
+        acc += w * es.eigenvectors() * es.eigenvalues().cwiseAbs().asDiagonal() *
+               es.eigenvectors().transpose();
+        wsum += w;
+      }
+      const double f = std::end(relmix::kFloors)[-1];  // the smallest floor
+      M2 cov = (wsum > 0 ? M2(acc / wsum) : (D.size() > 1 ? relmix::sample_cov(D) : M2::Zero())) +
+               f * f * M2::Identity();
+      V2 mean = V2::Zero();
+      for (const auto& d : D) mean += d / static_cast<double>(D.size());
+      m.w = {1.0};
+      m.rel.components = {Gaussian{1.0, mean, cov}};
+      m.choice = "pseudo-pairs";
+    }
+    const std::vector<int> lab = relmix::fit_yaws(m, od);
+    RelModel pooled = to_rel(m, o, false, static_cast<int>(D.size()));
+    pooled.anchor = a;
+    pooled.anchor_class = class_of(classes, a);
+    pooled.seat_weights.clear();
+    if (src == "class") pooled.choice += " (class " + class_of(classes, a) + ")";
+    // per-seat shifts, shrunk toward the pooled offset (empirical Bayes)
+    std::map<size_t, V2> means;
+    std::map<size_t, double> ns;
+    std::map<size_t, int> cnt;
+    for (size_t i = 0; i < D.size(); ++i) {
+      if (!means.count(seat[i])) means[seat[i]] = V2::Zero();  // Eigen does not zero
+      means[seat[i]] += D[i] - m.rel.components[static_cast<size_t>(lab[i])].mean;
+      cnt[seat[i]]++;
+    }
+    for (auto& [s, v] : means) {
+      v /= cnt[s];
+      if (episodic) {
+        ns[s] = cnt[s];
+      } else {
+        int na = 0;
+        for (const auto& e : at[s]) na += anchors.count(e.p->type) ? 1 : 0;
+        ns[s] = std::min(cnt[s], std::max(na, 1));
+      }
+    }
+    double within = 0;
+    for (const auto& c : m.rel.components)
+      within += c.cov.trace() / 2 / static_cast<double>(m.rel.components.size());
+    double tau2 = 0;
+    if (means.size() > 1) {
+      double mb = 0, inv = 0;
+      for (const auto& [s, v] : means) mb += v.squaredNorm() / 2, inv += 1 / ns[s];
+      tau2 = std::max(0.0, mb / means.size() - within * inv / means.size());
+    }
+    for (const auto& [s, v] : means) {
+      const double lam = tau2 > 0 ? ns[s] * tau2 / (ns[s] * tau2 + within) : 0.0;
+      RelModel rs = pooled;
+      rs.seat = static_cast<int>(s);
+      rs.n = cnt[s];
+      for (auto& c : rs.components) c.mean += lam * v;
+      res.seats.emplace_back(static_cast<int>(s), std::move(rs));
+    }
+    res.pooled = std::move(pooled);
+  });
+  for (size_t job = 0; job < pairs.size(); ++job) {
+    const auto& [o, a] = pairs[job];
+    if (!offsets[job].pooled) continue;
+    for (auto& [s, rs] : offsets[job].seats) A.seat_offsets[{o, a, s}] = std::move(rs);
+    A.pooled_offsets[{o, a}] = std::move(*offsets[job].pooled);
   }
   return A;
 }

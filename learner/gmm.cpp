@@ -224,7 +224,17 @@ double e_pass(const Points& X, const GaussianMixture& m, std::vector<Moments>* m
   double part[2] = {0, 0};
   std::vector<Moments> acc[2];
   parallel_chunks(n, kParallelMin, [&](size_t b, size_t e, int chunk) {
-    std::vector<double> lp(kk * kBlock), mx(kBlock), sum(kBlock);
+    // Per-thread scratch, grown and never zeroed: every entry is written before it is
+    // read, and the small fits of model selection (thousands of passes over a few dozen
+    // points) would otherwise spend more on allocating and clearing it than on the data.
+    thread_local std::vector<double> scratch;
+    if (scratch.size() < (kk + 2) * kBlock) scratch.resize((kk + 2) * kBlock);
+    double* lp_ = scratch.data();
+    struct {
+      double* p;
+      double* data() const { return p; }
+      double& operator[](size_t i) const { return p[i]; }
+    } lp{lp_}, mx{lp_ + kk * kBlock}, sum{lp_ + (kk + 1) * kBlock};
     std::vector<Moments>& a = acc[chunk];
     a.assign(kk, Moments{});
     double s = 0;

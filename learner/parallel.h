@@ -4,7 +4,9 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
+#include <exception>
 #include <thread>
 #include <vector>
 
@@ -34,6 +36,32 @@ int parallel_chunks(size_t n, size_t min_parallel, Fn&& fn) {
   fn(size_t{0}, std::min(n, step), 0);
   for (auto& th : pool) th.join();
   return t;
+}
+
+// Calls fn(i) for every i in [0, n), on learner_threads() threads taking the next i as
+// they finish (jobs of uneven size: one type's model choice, one pair's offsets). fn must
+// only write state of its own i. The first exception is rethrown after all have stopped.
+template <typename Fn>
+void parallel_for(size_t n, Fn&& fn) {
+  std::atomic<size_t> next{0};
+  std::vector<std::exception_ptr> errors(n);
+  auto work = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < n;) {
+      try {
+        fn(i);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  {
+    std::vector<std::jthread> pool;
+    for (int t = 1; t < learner_threads() && static_cast<size_t>(t) < n; ++t)
+      pool.emplace_back(work);
+    work();
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
 }
 
 }  // namespace placekb::learner

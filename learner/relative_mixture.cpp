@@ -81,6 +81,17 @@ class Scorer {
   mutable std::vector<double> vals_;
 };
 
+// Whether some component's covariance has an eigenvalue at the floor (m).
+bool floor_binds(const GaussianMixture& g, double floor) {
+  const double f2 = floor * floor;
+  for (const auto& c : g.components) {
+    const double a = c.cov(0, 0), d = c.cov(1, 1), b = c.cov(0, 1);
+    const double lmin = 0.5 * (a + d) - std::hypot(0.5 * (a - d), b);
+    if (lmin <= f2 * (1 + 1e-6)) return true;
+  }
+  return false;
+}
+
 // The mixtures of k components for floors kFloors[0..upto], each EM warm-started from the
 // one before (the first from k-means).
 std::vector<Mix> fit_chain(const Data& d, const std::vector<double>& q, int k, size_t upto,
@@ -95,10 +106,15 @@ std::vector<Mix> fit_chain(const Data& d, const std::vector<double>& q, int k, s
   go.tol = kTol;
   for (size_t f = 0; f <= upto; ++f) {
     go.var_floor = kFloors[f] * kFloors[f];
-    GmmFit fit = f == 0 ? fit_gmm(d.z, km.labels, k, go) : fit_gmm(d.z, out.back().rel, go);
     Mix m;
     m.w = w;
-    m.rel = std::move(fit.mixture);
+    if (f > 0 && !floor_binds(out.back().rel, kFloors[f - 1])) {
+      // The larger floor held no eigenvalue down, so a smaller one changes no M-step:
+      // EM from that fit stays where it is.
+      m.rel = out.back().rel;
+    } else {
+      m.rel = (f == 0 ? fit_gmm(d.z, km.labels, k, go) : fit_gmm(d.z, out.back().rel, go)).mixture;
+    }
     m.choice = fmt::format("k={} floor={}", k, kFloors[f]);
     out.push_back(std::move(m));
   }
@@ -352,32 +368,54 @@ Mix select(const Data& d, const std::vector<double>& q, uint64_t seed, int kmax,
     for (size_t f = 0; f < kNF; ++f) cands.push_back({false, k, f});
   std::vector<std::vector<double>> lls(cands.size(), std::vector<double>(n, kUnscored));
   const int nf = n ? *std::max_element(fold.begin(), fold.end()) + 1 : 0;
+  struct Fold {
+    std::vector<size_t> te;
+    Data train;
+  };
+  std::vector<Fold> fs;
   for (int f = 0; f < nf; ++f) {
     std::vector<size_t> tr, te;
     for (size_t i = 0; i < n; ++i) (fold[i] == f ? te : tr).push_back(i);
     if (tr.size() < 2 || te.empty()) continue;
-    const Data train = subset(sel, tr);
-    auto score = [&](size_t c, const Mix& m) {
-      const Scorer s(m, sel.frames);
-      for (size_t i : te) lls[c][i] = std::max(s(sel.x[i]), kMinLog);
-    };
-    size_t c = 0;
-    if (borrowed) {
+    fs.push_back({std::move(te), subset(sel, tr)});
+  }
+  auto score = [&](size_t c, const Mix& m, const std::vector<size_t>& te) {
+    const Scorer s(m, sel.frames);
+    for (size_t i : te) lls[c][i] = std::max(s(sel.x[i]), kMinLog);
+  };
+  auto mean_of = [&](size_t c) {
+    return std::accumulate(lls[c].begin(), lls[c].end(), 0.0) / static_cast<double>(n);
+  };
+  size_t c0 = 0;
+  if (borrowed) {
+    for (const Fold& f : fs) {
       GmmOptions go;
       go.weights_only = true;
       Mix m;
-      m.w = seat_weights(train, q);
-      m.rel = fit_gmm(train.z, *borrowed, go).mixture;
-      score(c++, m);
+      m.w = seat_weights(f.train, q);
+      m.rel = fit_gmm(f.train.z, *borrowed, go).mixture;
+      score(0, m, f.te);
     }
-    for (int k = 1; k <= kmax; ++k) {
-      if (static_cast<size_t>(k) > tr.size()) {
-        c += kNF;
-        continue;
-      }
-      const auto chain = fit_chain(train, q, k, kNF - 1, seed);
-      for (const Mix& m : chain) score(c++, m);
+    c0 = 1;
+  }
+  // k grows while it helps: once a k scores no better than every smaller one, larger k
+  // (more components on the same data) are not fitted; they stay unscored and lose.
+  double best_below = -kInf;
+  for (int k = 1; k <= kmax; ++k) {
+    const size_t c = c0 + static_cast<size_t>(k - 1) * kNF;
+    for (const Fold& f : fs) {
+      if (static_cast<size_t>(k) > f.train.size()) continue;
+      const auto chain = fit_chain(f.train, q, k, kNF - 1, seed);
+      for (size_t j = 0; j < chain.size(); ++j) score(c + j, chain[j], f.te);
     }
+    double best_k = -kInf;
+    for (size_t j = 0; j < kNF; ++j) best_k = std::max(best_k, mean_of(c + j));
+    if (k > 1 && best_k <= best_below) {
+      for (size_t r = c + kNF; r < cands.size(); ++r)
+        std::fill(lls[r].begin(), lls[r].end(), 10 * kMinLog);
+      break;
+    }
+    best_below = std::max(best_below, best_k);
   }
   std::vector<double> means;
   for (const auto& ll : lls) means.push_back(std::accumulate(ll.begin(), ll.end(), 0.0) / n);
