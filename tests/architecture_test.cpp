@@ -172,7 +172,9 @@ TEST_CASE("every #include follows the layers of docs/architecture.md", "[archite
   const std::set<std::string> anything = {"tests", "bench", "fuzz"};
   for (const auto& e : fs::directory_iterator(src)) {
     const std::string name = e.path().filename().string();
-    if (!e.is_directory() || name.starts_with(".") || name == "build" || anything.count(name))
+    // Build trees (build/, build-asan/, build-fuzz/, ...) hold generated sources, not layers.
+    if (!e.is_directory() || name.starts_with(".") || anything.count(name) ||
+        fs::exists(e.path() / "CMakeCache.txt"))
       continue;
     bool has_sources = false;
     for (const auto& f : fs::recursive_directory_iterator(e.path())) {
