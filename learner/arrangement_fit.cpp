@@ -50,10 +50,6 @@ RelModel to_rel(const relmix::Mix& m, const std::string& type, bool table, int n
   return r;
 }
 
-GaussianMixture shape_of(const relmix::Mix& m) {
-  return m.rel;
-}
-
 }  // namespace
 
 Arrangement fit_arrangement(const std::vector<ArrangementPoint>& points, const ClassTable& classes,
@@ -62,8 +58,9 @@ Arrangement fit_arrangement(const std::vector<ArrangementPoint>& points, const C
   std::vector<seats::Point> seat_pts;
   std::map<std::string, std::vector<seats::Point>> by;
   Box ext{kInf, kInf, -kInf, -kInf};
-  for (const auto& p : points) {
-    const seats::Point q{V2(p.x, p.y), p.type, p.yaw, p.episode};
+  for (size_t i = 0; i < points.size(); ++i) {
+    const auto& p = points[i];
+    const seats::Point q{V2(p.x, p.y), p.type, p.yaw, p.episode, i};
     by[p.type].push_back(q);
     const std::string c = class_of(classes, p.type);
     if (c == "dish" || c == "cutlery") seat_pts.push_back(q);
@@ -96,12 +93,10 @@ Arrangement fit_arrangement(const std::vector<ArrangementPoint>& points, const C
   std::map<int64_t, std::vector<size_t>> setting_of;  // episode -> indices into seat_pts
   if (episodic)
     for (size_t i = 0; i < seat_pts.size(); ++i) setting_of[*seat_pts[i].ep].push_back(i);
-  std::map<std::pair<std::string, std::pair<double, double>>, int> labelled;
-  for (size_t i = 0; i < seat_pts.size(); ++i)
-    labelled[{seat_pts[i].type, {seat_pts[i].x.x(), seat_pts[i].x.y()}}] = layout.lab[i];
+  std::vector<int> found(points.size(), -1);  // the seat find_seats gave, per point
+  for (size_t i = 0; i < seat_pts.size(); ++i) found[seat_pts[i].src] = layout.lab[i];
   auto episode_seat = [&](const seats::Point& p) -> int {
-    if (auto it = labelled.find({p.type, {p.x.x(), p.x.y()}}); it != labelled.end())
-      return it->second;
+    if (found[p.src] >= 0) return found[p.src];
     auto e = setting_of.find(*p.ep);
     if (e == setting_of.end()) return -1;
     size_t best = e->second.front();
@@ -181,7 +176,7 @@ Arrangement fit_arrangement(const std::vector<ArrangementPoint>& points, const C
     const std::string c = class_of(classes, t);
     std::optional<GaussianMixture> borrowed;
     if (auto it = class_models.find(c); c != "other" && it != class_models.end())
-      borrowed = shape_of(it->second);
+      borrowed = it->second.rel;
     if (static_cast<int>(ps.size()) < opt.min_own && borrowed) {
       relmix::Mix m = relmix::fit_borrowed(d, qof(shared), *borrowed);
       m.choice = "class " + c;

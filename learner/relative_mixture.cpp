@@ -58,17 +58,12 @@ class Scorer {
     }
   }
   double operator()(const V2& x) const {
-    double mx = -kInf;
     vals_.resize(terms_.size());
     for (size_t i = 0; i < terms_.size(); ++i) {
       const V2 z = terms_[i].r * (x - terms_[i].o);
       vals_[i] = terms_[i].t(z.x(), z.y());
-      mx = std::max(mx, vals_[i]);
     }
-    if (!std::isfinite(mx)) return -kInf;
-    double s = 0;
-    for (double v : vals_) s += std::exp(v - mx);
-    return mx + std::log(s);
+    return log_sum_exp(vals_);
   }
 
  private:
@@ -352,7 +347,9 @@ Mix fit_borrowed(const Data& d, const std::vector<double>& q, const GaussianMixt
 
 Mix select(const Data& d, const std::vector<double>& q, uint64_t seed, int kmax,
            const GaussianMixture* borrowed, double* best_score) {
-  const Data sel = d.size() > kSelectMax ? subset(d, selection_subset(d, seed)) : d;
+  Data sub;
+  if (d.size() > kSelectMax) sub = subset(d, selection_subset(d, seed));
+  const Data& sel = d.size() > kSelectMax ? sub : d;
   const size_t n = sel.size();
   const std::vector<int> fold = folds(sel, kFolds, seed);
   kmax = std::max(1, std::min(kmax, static_cast<int>(n) / 8));

@@ -39,6 +39,7 @@ struct Point {
   std::string type;
   std::optional<double> yaw;
   std::optional<int64_t> ep;
+  size_t src = 0;  // its index in the caller's points
 };
 
 struct Layout {
