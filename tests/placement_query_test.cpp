@@ -5,7 +5,6 @@
 #include "learner/placement_query.h"
 
 #include <cairo.h>
-#include <dlfcn.h>
 
 #include <cmath>
 #include <filesystem>
@@ -15,20 +14,13 @@
 #include "learner/learn.h"
 #include "learner/render.h"
 #include "reasoner/csv.h"
+#include "tests/cairo_support.h"
 #include "tests/test_support.h"
 
 using namespace placekb;
 using namespace placekb::learner;
 
 namespace {
-
-// See render_test.cpp: cairo's and fontconfig's static caches, released for LeakSanitizer.
-struct ReleaseCairoCaches {
-  ~ReleaseCairoCaches() {
-    cairo_debug_reset_static_data();
-    if (auto* fini = reinterpret_cast<void (*)()>(dlsym(RTLD_DEFAULT, "FcFini"))) fini();
-  }
-} release_cairo_caches;
 
 // The README's store: the thesis CSV, the island's extent, both models learned. Once per
 // process (the arrangement fit is the slow part).

@@ -3,29 +3,19 @@
 #include "learner/render.h"
 
 #include <cairo.h>
-#include <dlfcn.h>
 
 #include <array>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "tests/cairo_support.h"
 #include "tests/test_support.h"
 
 using namespace placekb;
 using namespace placekb::learner;
 
 namespace {
-
-// cairo keeps its font faces, and fontconfig its configuration, in static caches; release
-// them at exit so that LeakSanitizer (make test-asan) sees no leaks. FcFini is looked up
-// at run time: fontconfig comes in through cairo and is not linked directly.
-struct ReleaseCairoCaches {
-  ~ReleaseCairoCaches() {
-    cairo_debug_reset_static_data();
-    if (auto* fini = reinterpret_cast<void (*)()>(dlsym(RTLD_DEFAULT, "FcFini"))) fini();
-  }
-} release_cairo_caches;
 
 Costmap thesis_like() {
   Costmap cm;
