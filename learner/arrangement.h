@@ -106,6 +106,7 @@ struct ArrangementPoint {
   std::optional<double> yaw;
   std::optional<int64_t> episode;  // none for CSV rows
   double time = 0;                 // when it was put down (episodes)
+  bool operator==(const ArrangementPoint&) const = default;
 };
 
 struct ArrangementOptions {
@@ -134,20 +135,41 @@ std::vector<Key> arrangement_keys(const db::Store& store);
 // most frequent destination surface's `surfaces` row, when there is one.
 std::vector<ArrangementPoint> arrangement_points(const db::Store& store, const Key& key,
                                                  std::optional<Box>* box = nullptr);
-// The arrangements of every key with complete placements, fitted from the store's
-// placements, classes and footprints without writing anything: a key without dish or
-// cutlery placements gets no seats (saving it deletes its rows), as does every stored
-// key without complete placements left (`stale`). `inputs` is what the fits read.
+// What the arrangements are fitted from: every key with complete placements (its points
+// and table box, as arrangement_points reads them), the classes and footprints, and the
+// stored keys without complete placements left (`stale`). A writer compares it, under its
+// write lock, with what it fitted, to see whether an ingest came in between.
+struct ArrangementInputs {
+  struct KeyPoints {
+    Key key;
+    std::vector<ArrangementPoint> points;
+    std::optional<Box> box;
+    bool operator==(const KeyPoints& o) const {
+      const auto boxes = [](const std::optional<Box>& a, const std::optional<Box>& b) {
+        return a.has_value() == b.has_value() && (!a || (a->xmin == b->xmin && a->ymin == b->ymin &&
+                                                         a->xmax == b->xmax && a->ymax == b->ymax));
+      };
+      return key == o.key && points == o.points && boxes(box, o.box);
+    }
+  };
+  ClassTable classes;
+  FootprintTable footprints;
+  std::vector<KeyPoints> keys;
+  std::vector<Key> stale;
+  bool operator==(const ArrangementInputs&) const = default;
+};
+ArrangementInputs read_arrangement_inputs(const db::Store& store);
+// The arrangements fitted from `in` without touching the store: a key without dish or
+// cutlery placements gets no seats (saving it deletes its rows), as does every stale key.
 struct ArrangementFits {
   std::vector<Arrangement> arrangements;
   std::vector<Key> stale;
   int fitted = 0;  // keys with seats
-  std::string inputs;
+  ArrangementInputs inputs;
 };
+ArrangementFits fit_arrangements(ArrangementInputs in, const ArrangementOptions& opt = {});
+// Both: reads, then fits.
 ArrangementFits fit_arrangements(const db::Store& store, const ArrangementOptions& opt = {});
-// The `inputs` that fit_arrangements would read now (no fitting): a writer compares it
-// under its write lock with what it fitted, to see whether an ingest came in between.
-std::string arrangement_inputs(const db::Store& store);
 // Writes them (one transaction, or a savepoint inside the caller's).
 void save_arrangements(const db::Store& store, const ArrangementFits& fits);
 // Both: fits, then stores; returns the number of keys fitted.

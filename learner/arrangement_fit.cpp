@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <ranges>
 #include <set>
 
 #include "base/error.h"
@@ -125,17 +126,34 @@ Arrangement fit_arrangement(const std::vector<ArrangementPoint>& points, const C
     return relmix::make_data(shared ? table : frames, X, y, g,
                              shared ? std::vector<int>(ps.size(), 0) : seat, hint, refine);
   };
+  // Each type's data, in the seats' frames and (shared and unclassified types) in the
+  // table's: made once, as the class fits and the type's own fit both start from it.
+  std::map<std::pair<std::string, bool>, relmix::Data> type_data;
+  {
+    std::vector<std::pair<const std::pair<const std::string, std::vector<seats::Point>>*, bool>>
+        jobs;
+    for (const auto& e : by) {
+      const std::string c = class_of(classes, e.first);
+      if (c != "shared") jobs.emplace_back(&e, false);
+      if (c == "shared" || c == "other") jobs.emplace_back(&e, true);
+    }
+    std::vector<relmix::Data> made(jobs.size());
+    parallel_for(jobs.size(),
+                 [&](size_t i) { made[i] = data(jobs[i].first->second, jobs[i].second); });
+    for (size_t i = 0; i < jobs.size(); ++i)
+      type_data[{jobs[i].first->first, jobs[i].second}] = std::move(made[i]);
+  }
   // A class's pooled data: each type's placements at its own seats.
-  auto class_data = [&](const std::vector<const std::vector<seats::Point>*>& parts, bool shared) {
+  auto class_data = [&](const std::vector<std::string>& parts, bool shared) {
     relmix::Data all;
     all.frames = shared ? table : frames;
-    std::vector<relmix::Data> ds;
+    std::vector<const relmix::Data*> ds;
     size_t n = 0;
-    for (const auto* ps : parts) ds.push_back(data(*ps, shared)), n += ds.back().size();
+    for (const auto& t : parts) ds.push_back(&type_data.at({t, shared})), n += ds.back()->size();
     all.z.resize(static_cast<Eigen::Index>(n), 2);
     Eigen::Index r = 0;
-    for (const auto& d : ds)
-      for (size_t i = 0; i < d.size(); ++i) {
+    for (const auto* dp : ds)
+      for (const relmix::Data& d = *dp; size_t i : std::views::iota(size_t{0}, d.size())) {
         all.x.push_back(d.x[i]);
         all.seat.push_back(d.seat[i]);
         all.z.row(r++) = d.z.row(static_cast<Eigen::Index>(i));
@@ -157,10 +175,10 @@ Arrangement fit_arrangement(const std::vector<ArrangementPoint>& points, const C
     std::vector<std::optional<relmix::Mix>> fits(names.size());
     parallel_for(names.size(), [&](size_t i) {
       const std::string& c = names[i];
-      std::vector<const std::vector<seats::Point>*> parts;
+      std::vector<std::string> parts;
       size_t n = 0;
       for (const auto& [t, v] : by)
-        if (class_of(classes, t) == c) parts.push_back(&v), n += v.size();
+        if (class_of(classes, t) == c) parts.push_back(t), n += v.size();
       if (n < 4) return;
       const bool shared = c == "shared";
       fits[i] = relmix::select(class_data(parts, shared), qof(shared), opt.seed, kMaxK, nullptr);
@@ -172,7 +190,7 @@ Arrangement fit_arrangement(const std::vector<ArrangementPoint>& points, const C
   // data: what the type's model was fitted on (its seat per placement)
   auto fit_type = [&](const std::string& t, const std::vector<seats::Point>& ps, bool shared,
                       double* score, relmix::Data& d) {
-    d = data(ps, shared);
+    d = type_data.at({t, shared});
     const std::string c = class_of(classes, t);
     std::optional<GaussianMixture> borrowed;
     if (auto it = class_models.find(c); c != "other" && it != class_models.end())

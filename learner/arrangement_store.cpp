@@ -68,45 +68,45 @@ void save_arrangement(const db::Store& store, const Arrangement& a) {
         "table_name = ?4",
         "DELETE FROM arrangement_components WHERE kitchen = ?1 AND human = ?2 AND context = ?3 "
         "AND table_name = ?4"}) {
-    auto st = store.prepare(sql);
-    bind_key(st, a.key);
-    st.run();
+    auto st = store.cached(sql);
+    bind_key(*st, a.key);
+    st->run();
   }
-  auto seat = store.prepare(
+  auto seat = store.cached(
       "INSERT INTO seats(kitchen, human, context, table_name, idx, x, y, facing, weight, n) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
   for (size_t i = 0; i < a.seats.size(); ++i) {
     const Seat& s = a.seats[i];
-    bind_key(seat, a.key);
-    seat.bind(5, static_cast<int64_t>(i)).bind(6, s.x).bind(7, s.y).bind(8, s.facing);
-    seat.bind(9, s.weight).bind(10, s.n);
-    seat.run();
-    seat.reset();
+    bind_key(*seat, a.key);
+    seat->bind(5, static_cast<int64_t>(i)).bind(6, s.x).bind(7, s.y).bind(8, s.facing);
+    seat->bind(9, s.weight).bind(10, s.n);
+    seat->run();
+    seat->reset();
   }
-  auto model = store.prepare(
+  auto model = store.cached(
       "INSERT INTO arrangement_models(kitchen, human, context, table_name, type, anchor, seat, "
       "anchor_class, scope, choice, n, spread, seat_weights) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
       "?8, ?9, ?10, ?11, ?12, ?13)");
-  auto comp = store.prepare(
+  auto comp = store.cached(
       "INSERT INTO arrangement_components(kitchen, human, context, table_name, type, anchor, "
       "seat, idx, weight, mean_r, mean_f, cov_rr, cov_rf, cov_ff, yaw_mu, yaw_kappa) VALUES (?1, "
       "?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)");
   auto write = [&](const RelModel& m) {
-    bind_key(model, a.key);
-    model.bind(5, m.type).bind(6, m.anchor).bind(7, m.seat).bind(8, m.anchor_class);
-    model.bind(9, m.table ? "table" : "seat").bind(10, m.choice).bind(11, m.n);
-    model.bind(12, m.spread).bind(13, join_weights(m.seat_weights));
-    model.run();
-    model.reset();
+    bind_key(*model, a.key);
+    model->bind(5, m.type).bind(6, m.anchor).bind(7, m.seat).bind(8, m.anchor_class);
+    model->bind(9, m.table ? "table" : "seat").bind(10, m.choice).bind(11, m.n);
+    model->bind(12, m.spread).bind(13, join_weights(m.seat_weights));
+    model->run();
+    model->reset();
     for (size_t j = 0; j < m.components.size(); ++j) {
       const RelComponent& c = m.components[j];
-      bind_key(comp, a.key);
-      comp.bind(5, m.type).bind(6, m.anchor).bind(7, m.seat).bind(8, static_cast<int64_t>(j));
-      comp.bind(9, c.weight).bind(10, c.mean.x()).bind(11, c.mean.y());
-      comp.bind(12, c.cov(0, 0)).bind(13, c.cov(0, 1)).bind(14, c.cov(1, 1));
-      comp.bind(15, c.yaw_mu).bind(16, c.yaw_kappa);
-      comp.run();
-      comp.reset();
+      bind_key(*comp, a.key);
+      comp->bind(5, m.type).bind(6, m.anchor).bind(7, m.seat).bind(8, static_cast<int64_t>(j));
+      comp->bind(9, c.weight).bind(10, c.mean.x()).bind(11, c.mean.y());
+      comp->bind(12, c.cov(0, 0)).bind(13, c.cov(0, 1)).bind(14, c.cov(1, 1));
+      comp->bind(15, c.yaw_mu).bind(16, c.yaw_kappa);
+      comp->run();
+      comp->reset();
     }
   };
   for (const auto& [_, m] : a.models) write(m);
@@ -187,6 +187,35 @@ std::vector<Key> arrangement_keys(const db::Store& store) {
   return out;
 }
 
+namespace {
+
+// A complete placement as a point of its key, and its destination surface; nullopt for a
+// row without a whole destination pose.
+std::optional<ArrangementPoint> point_of(const db::PlacementRow& r) {
+  if (!r.to.x || !r.to.y || !r.to.yaw) return std::nullopt;
+  ArrangementPoint a;
+  a.type = r.type;
+  a.x = *r.to.x;
+  a.y = *r.to.y;
+  if (std::isfinite(*r.to.yaw)) a.yaw = *r.to.yaw;
+  a.episode = r.episode_id;
+  a.time = r.to.time.value_or(0.0);
+  return a;
+}
+
+// The key's table: the `surfaces` row of its most frequent destination surface.
+std::optional<Box> table_box(const db::Store& store, const std::string& kitchen,
+                             const std::map<std::string, int>& locations) {
+  std::string best;
+  int bn = 0;
+  for (const auto& [name, n] : locations)
+    if (n > bn) best = name, bn = n;
+  if (best.empty()) return std::nullopt;
+  return db::surface_extent(store, kitchen, best);
+}
+
+}  // namespace
+
 std::vector<ArrangementPoint> arrangement_points(const db::Store& store, const Key& key,
                                                  std::optional<Box>* box) {
   db::PlacementFilter f;
@@ -197,88 +226,63 @@ std::vector<ArrangementPoint> arrangement_points(const db::Store& store, const K
   f.complete_only = true;
   std::vector<ArrangementPoint> out;
   std::map<std::string, int> locations;
-  for (const auto& p : db::list_placements(store, f)) {
-    if (!p.to) continue;
-    ArrangementPoint a;
-    a.type = p.type;
-    a.x = p.to->x;
-    a.y = p.to->y;
-    if (std::isfinite(p.to->yaw)) a.yaw = p.to->yaw;
-    a.episode = p.episode_id;
-    a.time = p.to_time.value_or(0.0);
-    out.push_back(std::move(a));
-    if (p.to_location) locations[*p.to_location]++;
-  }
-  if (box) {
-    *box = std::nullopt;
-    std::string best;
-    int bn = 0;
-    for (const auto& [name, n] : locations)
-      if (n > bn) best = name, bn = n;
-    if (!best.empty()) *box = db::surface_extent(store, key.kitchen, best);
-  }
+  db::for_each_placement(store, f, [&](const db::PlacementRow& r) {
+    auto a = point_of(r);
+    if (!a) return;
+    out.push_back(std::move(*a));
+    if (r.to.location) locations[*r.to.location]++;
+  });
+  if (box) *box = table_box(store, key.kitchen, locations);
   return out;
 }
 
-namespace {
+// One read of every complete placement, split by key in the order read: each key's points
+// are the rows arrangement_points(key) reads, in its order (the same ORDER BY, filtered).
+ArrangementInputs read_arrangement_inputs(const db::Store& store) {
+  ArrangementInputs in;
+  in.classes = load_classes(store);
+  in.footprints = load_footprints(store);
+  std::map<Key, std::pair<std::vector<ArrangementPoint>, std::map<std::string, int>>> by;
+  db::PlacementFilter f;
+  f.complete_only = true;
+  db::for_each_placement(store, f, [&](const db::PlacementRow& r) {
+    auto& [pts, locations] = by[Key{r.kitchen, r.human, r.context, r.table}];
+    auto a = point_of(r);
+    if (!a) return;
+    pts.push_back(std::move(*a));
+    if (r.to.location) locations[*r.to.location]++;
+  });
+  for (auto& [key, e] : by)
+    in.keys.push_back({key, std::move(e.first), table_box(store, key.kitchen, e.second)});
+  for (const Key& k : arrangement_keys(store))
+    if (!by.count(k)) in.stale.push_back(k);
+  return in;
+}
 
-// Reads every key's points (and fits them when asked): the reads of fit_arrangements and
-// arrangement_inputs are this one function, so the two cannot drift apart.
-ArrangementFits read_and_fit(const db::Store& store, const ArrangementOptions& opt, bool fit) {
-  const ClassTable classes = load_classes(store);
-  const FootprintTable fp = load_footprints(store);
+ArrangementFits fit_arrangements(ArrangementInputs in, const ArrangementOptions& opt) {
   ArrangementFits out;
-  std::set<Key> keys;
-  {
-    db::PlacementFilter f;
-    f.complete_only = true;
-    for (const auto& p : db::list_placements(store, f))
-      keys.insert({p.kitchen, p.human, p.context, p.table});
-  }
-  for (const Key& stale : arrangement_keys(store))
-    if (!keys.count(stale)) out.stale.push_back(stale);
-  // What the fits read, in the order read: compared again under the write lock.
-  std::string inputs = "placekb-arrangement/1|";
-  for (const auto& [t, c] : classes) inputs += t + "=" + c + ";";
-  for (const auto& [t, f] : fp)
-    inputs += fmt::format("{}={}:{:.17g}:{:.17g};", t,
-                          f.shape == Footprint::Shape::Box ? "box" : "circle", f.length, f.width);
-  for (const Key& key : keys) {
+  out.stale = in.stale;
+  for (const auto& k : in.keys) {
     check_interrupt();
-    std::optional<Box> box;
-    const auto pts = arrangement_points(store, key, &box);
-    inputs += fmt::format("|{}/{}/{}/{}", key.kitchen, key.human, key.context, key.table);
-    if (box)
-      inputs += fmt::format("|box {:.17g} {:.17g} {:.17g} {:.17g}", box->xmin, box->ymin, box->xmax,
-                            box->ymax);
     bool any = false;
-    for (const auto& p : pts) {
-      const std::string c = class_of(classes, p.type);
+    for (const auto& p : k.points) {
+      const std::string c = class_of(in.classes, p.type);
       any = any || c == "dish" || c == "cutlery";
-      inputs += fmt::format("|{},{:.17g},{:.17g},{},{},{:.17g}", p.type, p.x, p.y,
-                            p.yaw ? fmt::format("{:.17g}", *p.yaw) : "-",
-                            p.episode ? std::to_string(*p.episode) : "-", p.time);
     }
     Arrangement a;
-    if (any && fit) {
-      a = fit_arrangement(pts, classes, fp, box, opt);
+    if (any) {
+      a = fit_arrangement(k.points, in.classes, in.footprints, k.box, opt);
       ++out.fitted;
     }
-    a.key = key;
+    a.key = k.key;
     out.arrangements.push_back(std::move(a));
   }
-  out.inputs = std::move(inputs);
+  out.inputs = std::move(in);
   return out;
 }
 
-}  // namespace
-
 ArrangementFits fit_arrangements(const db::Store& store, const ArrangementOptions& opt) {
-  return read_and_fit(store, opt, true);
-}
-
-std::string arrangement_inputs(const db::Store& store) {
-  return read_and_fit(store, {}, false).inputs;
+  return fit_arrangements(read_arrangement_inputs(store), opt);
 }
 
 void save_arrangements(const db::Store& store, const ArrangementFits& fits) {

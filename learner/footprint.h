@@ -20,6 +20,7 @@ struct Footprint {
   enum class Shape { Circle, Box };
   Shape shape = Shape::Circle;
   double length = 0.10, width = 0.10;  // m
+  bool operator==(const Footprint&) const = default;
 };
 using FootprintTable = std::map<std::string, Footprint>;  // by VR type
 

@@ -26,9 +26,8 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 #endif
 
 // The per-component constants the E-step needs (learner/gaussian.h), one per component.
-std::vector<LogDensityTerm> terms(const GaussianMixture& m) {
-  std::vector<LogDensityTerm> t;
-  t.reserve(m.components.size());
+void terms(const GaussianMixture& m, std::vector<LogDensityTerm>& t) {
+  t.clear();
   for (const auto& g : m.components) {
     auto term = log_density_term(g);
     if (!term)
@@ -37,7 +36,6 @@ std::vector<LogDensityTerm> terms(const GaussianMixture& m) {
                   "(collapsed samples); try fewer components or a larger reg_covar");
     t.push_back(*term);
   }
-  return t;
 }
 
 // exp(x) for x <= 0 to within 2 ulp, written so the compiler can vectorise it (glibc's exp
@@ -218,11 +216,18 @@ GaussianMixture initialize(const Points& X, std::span<const int> labels, int k, 
 double e_pass(const Points& X, const GaussianMixture& m, std::vector<Moments>* mom,
               std::vector<int>* labels, const double* sw = nullptr, double* row_ll = nullptr) {
   const size_t n = static_cast<size_t>(X.rows()), kk = m.components.size();
-  const std::vector<LogDensityTerm> t = terms(m);
+  // The calling thread's buffers, reused across passes (named here, so a helper thread of
+  // parallel_chunks writes the caller's, not its own).
+  thread_local std::vector<LogDensityTerm> t_buf;
+  thread_local std::vector<Moments> acc_buf[2];
+  std::vector<LogDensityTerm>& t = t_buf;
+  std::vector<Moments>* acc = acc_buf;
+  acc[0].clear();  // a chunk this pass does not run must add nothing below
+  acc[1].clear();
+  terms(m, t);
   const double *xs = X.col(0).data(), *ys = X.col(1).data();
   if (labels) labels->assign(n, 0);
   double part[2] = {0, 0};
-  std::vector<Moments> acc[2];
   parallel_chunks(n, kParallelMin, [&](size_t b, size_t e, int chunk) {
     // Per-thread scratch, grown and never zeroed: every entry is written before it is
     // read, and the small fits of model selection (thousands of passes over a few dozen
@@ -335,7 +340,7 @@ GmmFit run_em(const Points& X, GmmFit fit, const GmmOptions& opts, const double*
     }
   }
   fit.lower_bound = lower_bound;
-  fit.mean_log_likelihood = e_pass(X, fit.mixture, nullptr, &fit.labels, sw);
+  if (opts.final_pass) fit.mean_log_likelihood = e_pass(X, fit.mixture, nullptr, &fit.labels, sw);
   return fit;
 }
 

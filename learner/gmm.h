@@ -36,6 +36,9 @@ struct GmmOptions {
   // is (sum of its responsibilities + its starting weight) / (n + 1), so a sparse type
   // takes a borrowed shape (the arrangement model's class shapes).
   bool weights_only = false;
+  // The final E-step that sets labels and mean_log_likelihood. Model selection's many small
+  // fits use neither (they score held-out points), and it is one pass in seven there.
+  bool final_pass = true;
 };
 
 struct GaussianMixture {
@@ -49,7 +52,7 @@ struct GmmFit {
   double lower_bound = 0;          // the last iteration's value (lower_bound_)
   int n_iter = 0;
   bool converged = false;
-  std::vector<int> labels;  // argmax responsibility under the final parameters
+  std::vector<int> labels;  // argmax responsibility under the final parameters (final_pass)
 };
 
 // Fits k components, initialised from one k-means run (n_init = 1, opts.seed), exactly as

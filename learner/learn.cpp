@@ -430,7 +430,7 @@ LearnReport learn_once(const db::Store& store, const LearnOptions& o, bool& chan
     LearnReport again;
     const auto now = collect(store, o, again);
     if (input_fingerprints(now, o) != fingerprints ||
-        (arrangement && arrangement_inputs(store) != arrangement->inputs)) {
+        (arrangement && read_arrangement_inputs(store) != arrangement->inputs)) {
       changed = true;
       return report;  // the transaction rolls back unwritten
     }

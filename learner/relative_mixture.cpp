@@ -94,11 +94,13 @@ std::vector<Mix> fit_chain(const Data& d, const std::vector<double>& q, int k, s
   KMeansOptions ko;
   ko.n_init = 3;
   ko.seed = seed;
-  const KMeansResult km = kmeans(d.z, k, ko);
+  // One cluster needs no k-means: every label is 0.
+  const std::vector<int> start = k == 1 ? std::vector<int>(d.size(), 0) : kmeans(d.z, k, ko).labels;
   std::vector<Mix> out;
   const std::vector<double> w = seat_weights(d, q);
   GmmOptions go;
   go.tol = kTol;
+  go.final_pass = false;
   for (size_t f = 0; f <= upto; ++f) {
     go.var_floor = kFloors[f] * kFloors[f];
     Mix m;
@@ -108,7 +110,7 @@ std::vector<Mix> fit_chain(const Data& d, const std::vector<double>& q, int k, s
       // EM from that fit stays where it is.
       m.rel = out.back().rel;
     } else {
-      m.rel = (f == 0 ? fit_gmm(d.z, km.labels, k, go) : fit_gmm(d.z, out.back().rel, go)).mixture;
+      m.rel = (f == 0 ? fit_gmm(d.z, start, k, go) : fit_gmm(d.z, out.back().rel, go)).mixture;
     }
     m.choice = fmt::format("k={} floor={}", k, kFloors[f]);
     out.push_back(std::move(m));
@@ -158,20 +160,22 @@ std::vector<int> soft_seats(const std::vector<Frame>& frames, const std::vector<
   }
   GmmOptions go;
   go.var_floor = 0.02 * 0.02;
+  go.final_pass = false;
   GaussianMixture g = fit_gmm(z, k, go).mixture;
   go.max_iter = 1;  // one M-step per round: the rounds are the EM iterations
   double prev = -kInf;
   for (int it = 0; it < 100; ++it) {
     const std::vector<double> L = score_samples(g, zall);
     double ll = 0;
-    std::vector<double> ws(S, 0.0);
+    std::vector<double> ws(S, 0.0), lw(S, -kInf);
+    for (size_t s = 0; s < S; ++s)
+      if (w[s] > 0) lw[s] = std::log(w[s]);
     for (size_t i = 0; i < n; ++i) {
       double mx = -kInf;
-      for (size_t s = 0; s < S; ++s)
-        mx = std::max(mx, w[s] > 0 ? std::log(w[s]) + L[i * S + s] : -kInf);
+      for (size_t s = 0; s < S; ++s) mx = std::max(mx, w[s] > 0 ? lw[s] + L[i * S + s] : -kInf);
       double sum = 0;
       for (size_t s = 0; s < S; ++s) {
-        const double v = w[s] > 0 ? std::exp(std::log(w[s]) + L[i * S + s] - mx) : 0.0;
+        const double v = w[s] > 0 ? std::exp(lw[s] + L[i * S + s] - mx) : 0.0;
         p[i * S + s] = v;
         sum += v;
       }
@@ -311,6 +315,7 @@ Mix fit_single(const Data& d, const std::vector<double>& q, double floor) {
   GmmOptions go;
   go.var_floor = floor * floor;
   go.max_iter = 1;  // one component: the first M-step is the maximum-likelihood fit
+  go.final_pass = false;
   const std::vector<int> zeros(d.size(), 0);
   Mix m;
   m.w = seat_weights(d, q);
@@ -388,6 +393,7 @@ Mix select(const Data& d, const std::vector<double>& q, uint64_t seed, int kmax,
     for (const Fold& f : fs) {
       GmmOptions go;
       go.weights_only = true;
+      go.final_pass = false;
       Mix m;
       m.w = seat_weights(f.train, q);
       m.rel = fit_gmm(f.train.z, *borrowed, go).mixture;

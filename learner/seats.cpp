@@ -97,23 +97,50 @@ std::vector<std::vector<int>> average_linkage(const std::vector<V2>& Y,
   return parts;
 }
 
+// The points' types as indices in name order, and which are dishes: computed once for all
+// the candidate cuts (string keys in the least squares below cost more than its arithmetic).
+struct Types {
+  std::vector<std::string> name;  // sorted
+  std::vector<int> of;            // per point
+  std::vector<bool> dish;         // per type
+  std::vector<int> n;             // points per type
+};
+
+Types index_types(const std::vector<Point>& P, const ClassTable& classes) {
+  Types T;
+  std::map<std::string, int> id;
+  for (const auto& p : P) id.emplace(p.type, 0);
+  for (auto& [t, i] : id) {
+    i = static_cast<int>(T.name.size());
+    T.name.push_back(t);
+    T.dish.push_back(class_of(classes, t) == "dish");
+  }
+  T.n.assign(T.name.size(), 0);
+  for (const auto& p : P) {
+    T.of.push_back(id.at(p.type));
+    T.n[static_cast<size_t>(T.of.back())]++;
+  }
+  return T;
+}
+
 // Origins o_c and per-type seat-frame means m_t minimising sum |R_c (x - o_c) - m_t|^2;
 // gauge: the dish class's weighted mean offset is 0.
-Layout seats_from_labels(const std::vector<Point>& P, const std::vector<int>& lab, const Box& box,
-                         const ClassTable& classes) {
+Layout seats_from_labels(const std::vector<Point>& P, const Types& T, const std::vector<int>& lab,
+                         const Box& box) {
   Layout f;
   const int C = *std::max_element(lab.begin(), lab.end()) + 1;
-  const size_t CC = static_cast<size_t>(C);
+  const size_t CC = static_cast<size_t>(C), NT = T.name.size();
   f.frames.resize(CC);
   f.cnt.assign(CC, 0);
   f.lab = lab;
   std::vector<V2> sum(CC, V2::Zero()), dsum(CC, V2::Zero());
   std::vector<int> dn(CC, 0);
+  auto type_of = [&](size_t i) { return static_cast<size_t>(T.of[i]); };
   for (size_t i = 0; i < P.size(); ++i) {
     const size_t c = static_cast<size_t>(lab[i]);
     sum[c] += P[i].x;
     f.cnt[c] += 1;
-    if (class_of(classes, P[i].type) == "dish") dsum[c] += P[i].x, ++dn[c];
+    if (T.dish[type_of(i)]) dsum[c] += P[i].x, ++dn[c];
   }
   std::vector<M2> R(CC);
   for (size_t c = 0; c < CC; ++c) {
@@ -121,44 +148,51 @@ Layout seats_from_labels(const std::vector<Point>& P, const std::vector<int>& la
     f.frames[c].o = dn[c] ? V2(dsum[c] / dn[c]) : V2(sum[c] / f.cnt[c]);
     R[c] = seat_rotation(f.frames[c].th);
   }
-  std::set<std::string> types;
-  for (const auto& p : P) types.insert(p.type);
-  std::vector<std::string> dts;
-  for (const auto& t : types)
-    if (class_of(classes, t) == "dish") dts.push_back(t);
-  if (dts.empty()) dts.assign(types.begin(), types.end());
-  std::map<std::string, int> tn;
-  for (const auto& p : P) tn[p.type]++;
-  for (int it = 0; it < 30; ++it) {
-    std::map<std::string, V2> m;
-    for (const auto& t : types) m[t] = V2::Zero();
-    for (size_t i = 0; i < P.size(); ++i) {
-      const size_t c = static_cast<size_t>(lab[i]);
-      m[P[i].type] += R[c] * (P[i].x - f.frames[c].o) / tn[P[i].type];
+  std::vector<size_t> dts;  // the gauge's types: the dishes, else all
+  for (size_t t = 0; t < NT; ++t)
+    if (T.dish[t]) dts.push_back(t);
+  if (dts.empty())
+    for (size_t t = 0; t < NT; ++t) dts.push_back(t);
+  // The alternation on sufficient statistics: with S_tc the sum and n_tc the count of type
+  // t's points at seat c, m_t = sum_c R_c (S_tc - n_tc o_c) / n_t and
+  // o_c = (S_c - R_c^T sum_t n_tc m_t) / n_c, so an iteration costs T x C, not n.
+  std::vector<V2> S(NT * CC, V2::Zero());
+  std::vector<double> ntc(NT * CC, 0);
+  for (size_t i = 0; i < P.size(); ++i) {
+    const size_t k = type_of(i) * CC + static_cast<size_t>(lab[i]);
+    S[k] += P[i].x;
+    ntc[k] += 1;
+  }
+  std::vector<V2> m(NT);
+  for (int it = 0; it < 100; ++it) {
+    for (size_t t = 0; t < NT; ++t) {
+      V2 a = V2::Zero();
+      for (size_t c = 0; c < CC; ++c)
+        if (ntc[t * CC + c] > 0) a += R[c] * (S[t * CC + c] - ntc[t * CC + c] * f.frames[c].o);
+      m[t] = a / T.n[t];
     }
     V2 g = V2::Zero();
     double wt = 0;
-    for (const auto& t : dts) g += tn[t] * m[t], wt += tn[t];
+    for (size_t t : dts) g += T.n[t] * m[t], wt += T.n[t];
     g /= wt;
-    for (auto& [t, v] : m) v -= g;
-    std::vector<V2> os(CC, V2::Zero());
-    for (size_t i = 0; i < P.size(); ++i) {
-      const size_t c = static_cast<size_t>(lab[i]);
-      os[c] += (P[i].x - R[c].transpose() * m[P[i].type]) / f.cnt[c];
+    for (auto& v : m) v -= g;
+    double moved = 0;
+    for (size_t c = 0; c < CC; ++c) {
+      V2 b = V2::Zero();
+      for (size_t t = 0; t < NT; ++t) b += ntc[t * CC + c] * m[t];
+      const V2 o = (sum[c] - R[c].transpose() * b) / f.cnt[c];
+      moved = std::max(moved, (o - f.frames[c].o).lpNorm<Eigen::Infinity>());
+      f.frames[c].o = o;
     }
-    for (size_t c = 0; c < CC; ++c) f.frames[c].o = os[c];
-    f.offset = m;
+    if (moved < 1e-12) break;  // a picometre: converged
   }
-  for (const auto& t : types) {
-    std::vector<double> rel;
-    for (size_t i = 0; i < P.size(); ++i)
-      if (P[i].type == t && P[i].yaw)
-        rel.push_back(*P[i].yaw - f.frames[static_cast<size_t>(lab[i])].th);
-    if (rel.empty())
-      f.ryaw[t] = std::nullopt;
-    else
-      f.ryaw[t] = fit_von_mises(rel).mu;
-  }
+  for (size_t t = 0; t < NT; ++t) f.offset[T.name[t]] = m[t];
+  std::vector<std::vector<double>> rel(NT);
+  for (size_t i = 0; i < P.size(); ++i)
+    if (P[i].yaw) rel[type_of(i)].push_back(*P[i].yaw - f.frames[static_cast<size_t>(lab[i])].th);
+  for (size_t t = 0; t < NT; ++t)
+    f.ryaw[T.name[t]] =
+        rel[t].empty() ? std::nullopt : std::optional<double>(circular_mean(rel[t]));
   return f;
 }
 
@@ -345,10 +379,11 @@ Layout find_seats(const std::vector<Point>& P, const Box& box, const ClassTable&
     cands = average_linkage(X, std::vector<double>(X.size(), 1.0),
                             std::vector<std::vector<int64_t>>(X.size()), kcap);
   }
+  const Types T = index_types(P, classes);
   double best = -kInf;
   Layout res;
   for (const auto& lab : cands) {
-    Layout f = seats_from_labels(P, lab, box, classes);
+    Layout f = seats_from_labels(P, T, lab, box);
     if (f.frames.size() > 1 && settings_collide(f, fp)) continue;
     const double sc = seat_cv_score(P, f, opt.seed);
     if (sc > best || res.lab.empty()) {
@@ -357,7 +392,7 @@ Layout find_seats(const std::vector<Point>& P, const Box& box, const ClassTable&
     }
   }
   if (res.lab.empty())  // every candidate collided: one seat
-    res = seats_from_labels(P, std::vector<int>(P.size(), 0), box, classes);
+    res = seats_from_labels(P, T, std::vector<int>(P.size(), 0), box);
   return res;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 namespace placekb::learner {
 
@@ -41,10 +42,10 @@ double a1inv(double r) {
   return std::min(k, kMaxKappa);
 }
 
-VonMises fit_von_mises(std::span<const double> angles) {
-  VonMises v;
-  v.n = static_cast<int>(angles.size());
-  if (angles.empty()) return v;
+namespace {
+
+// The mean of cos and of sin.
+std::pair<double, double> mean_resultant(std::span<const double> angles) {
   double c = 0, s = 0;
   for (double a : angles) {
     c += std::cos(a);
@@ -52,9 +53,29 @@ VonMises fit_von_mises(std::span<const double> angles) {
   }
   c /= static_cast<double>(angles.size());
   s /= static_cast<double>(angles.size());
+  return {c, s};
+}
+
+double direction(double c, double s) {
+  const double mu = std::atan2(s, c);
+  return mu <= -std::numbers::pi ? std::numbers::pi : mu;
+}
+
+}  // namespace
+
+double circular_mean(std::span<const double> angles) {
+  if (angles.empty()) return 0;
+  const auto [c, s] = mean_resultant(angles);
+  return direction(c, s);
+}
+
+VonMises fit_von_mises(std::span<const double> angles) {
+  VonMises v;
+  v.n = static_cast<int>(angles.size());
+  if (angles.empty()) return v;
+  const auto [c, s] = mean_resultant(angles);
   v.r = std::min(1.0, std::hypot(c, s));
-  v.mu = std::atan2(s, c);
-  if (v.mu <= -std::numbers::pi) v.mu = std::numbers::pi;
+  v.mu = direction(c, s);
   v.kappa = a1inv(v.r);
   v.var = -2 * std::log(std::max(v.r, kMinR));
   return v;

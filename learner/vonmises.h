@@ -27,5 +27,7 @@ double a1inv(double r);
 // Maximum-likelihood fit. Empty input gives the zero struct; a uniform spread (R ~ 0)
 // gives kappa 0 and a large finite var.
 VonMises fit_von_mises(std::span<const double> angles);
+// fit_von_mises(angles).mu alone (no concentration: no Bessel functions). 0 when empty.
+double circular_mean(std::span<const double> angles);
 
 }  // namespace placekb::learner
