@@ -1,25 +1,31 @@
 // `placekb demo [--dir DIR] [--episodes N] [--seed S] [--replace]`: the whole pipeline in
 // seconds. Generates synthetic demonstrations (DIR/episodes), ingests them into a fresh
-// store (DIR/demo.db), learns the placement models, answers the SPEC §5 query "where does
-// the spoon go, given a bowl on the table" and draws that costmap (DIR/spoon_costmap.png).
-// scripts/demo.sh (make demo) then runs examples/set_table.pl on the same store.
+// store (DIR/demo.db), learns the placement models, answers the query "where does the
+// spoon go, given a bowl on the table" as `placekb costmap` does (the arrangement model,
+// SPEC §8, the default once learned), with the command that reproduces that answer, and
+// draws it (DIR/spoon_costmap.png). scripts/demo.sh (make demo) then runs
+// examples/set_table.pl on the same store. The demo uses no store given by --db.
 //
-// Data safety (SPEC §11): the demo writes into a directory it made (missing or empty
-// before, then marked by DIR/.placekb-demo, which lists the files the demo wrote); a
-// directory that holds anything else is refused unless --replace. It deletes only files
-// it wrote (those the marker lists) and overwrites only its own file names; it says which
-// files of an earlier run or of the user's it replaced.
+// Data safety (SPEC §11, base/output_file.h): the demo writes into a directory it made
+// (missing or empty before, then marked by DIR/.placekb-demo, which lists the files the
+// demo wrote); a directory that holds anything else is refused unless --replace. It
+// deletes only files it wrote (those the marker lists) and overwrites only its own file
+// names; it says which files of an earlier run or of the user's it replaced.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <sstream>
 #include <vector>
 
+#include "base/output_file.h"
 #include "cli/command.h"
+#include "cli/costmap_options.h"
 #include "cli/validators.h"
 #include "db/store.h"
 #include "generator/generator.h"
@@ -44,37 +50,8 @@ struct Options {
   bool replace = false;
 };
 
-// The marker of a directory the demo made: a comment line, then the files the demo wrote
-// there, relative to it, one per line.
+// The marker of a directory the demo made (base/output_file.h).
 constexpr const char* kMarker = ".placekb-demo";
-constexpr const char* kMarkerHeader =
-    "# placekb demo: this directory was made by `placekb demo`, which wrote the files below "
-    "and deletes or rewrites only these.";
-
-std::vector<std::string> read_marker(const fs::path& marker) {
-  std::ifstream in(marker);
-  std::vector<std::string> files;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    // Only plain relative paths inside the directory.
-    const fs::path p(line);
-    if (p.is_absolute() || line.find("..") != std::string::npos) continue;
-    files.push_back(line);
-  }
-  return files;
-}
-
-void write_marker(const fs::path& dir, const std::vector<std::string>& files) {
-  const fs::path tmp = dir / (std::string(kMarker) + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << kMarkerHeader << '\n';
-    for (const auto& f : files) out << f << '\n';
-    if (!out)
-      throw Error(Error::Kind::Internal, fmt::format("demo: cannot write {}", tmp.string()));
-  }
-  fs::rename(tmp, dir / kMarker);
-}
 
 // Whether every entry of dir is a name the demo writes (demo.db and its -wal/-shm,
 // spoon_costmap.png, episodes/ holding only EventData_*.json and RawData_*.json files):
@@ -101,67 +78,21 @@ bool earlier_demo(const fs::path& dir) {
   return any;
 }
 
-// Makes dir ready for the demo's files: refuses a directory the demo did not make (unless
-// replace), deletes what an earlier demo run wrote there (the files its marker lists).
-void prepare_dir(const fs::path& dir, bool replace) {
-  const fs::path marker = dir / kMarker;
-  std::error_code ec;
-  if (fs::exists(dir) && !fs::is_directory(dir))
-    throw Error(Error::Kind::Conflict,
-                fmt::format("demo: {} exists and is not a directory", dir.string()));
-  const bool ours = fs::exists(marker);
-  std::vector<std::string> foreign;
-  if (fs::is_directory(dir) && !ours && earlier_demo(dir)) {
-    // A demo directory from a placekb before the marker: only the demo's own file names,
-    // so nothing of the user's is at stake. Nothing is deleted; the demo's files are
-    // rewritten.
-    fmt::print("0. dir:      {}: holds only the files of an earlier demo; rewriting them\n",
-               dir.string());
-    replace = true;
-  } else if (fs::is_directory(dir) && !ours) {
-    for (const auto& e : fs::directory_iterator(dir)) {
-      foreign.push_back(e.path().filename().string());
-      if (foreign.size() > 3) break;
-    }
-    if (!foreign.empty() && !replace) {
-      std::sort(foreign.begin(), foreign.end());
-      throw Error(
-          Error::Kind::Conflict,
-          fmt::format("demo: {} was not made by placekb demo (it holds {}{}); choose a new or "
-                      "empty --dir, or pass --replace to write the demo's files into it "
-                      "(files of the same names are replaced, nothing else is deleted)",
-                      dir.string(),
-                      fmt::join(foreign.begin(),
-                                foreign.begin() + std::min<size_t>(3, foreign.size()), ", "),
-                      foreign.size() > 3 ? ", ..." : ""));
-    }
-  }
-  fs::create_directories(dir);
-  size_t removed = 0;
-  if (ours) {
-    // What an earlier run wrote; the user's own files stay.
-    for (const auto& f : read_marker(marker)) {
-      const fs::path p = dir / f;
-      if (fs::is_regular_file(fs::symlink_status(p)) && fs::remove(p, ec)) ++removed;
-    }
-    if (removed)
-      fmt::print("0. dir:      {}: removed the {} files of the previous demo run\n", dir.string(),
-                 removed);
-  }
-  write_marker(dir, {});
+// s as one shell word: quoted when it holds anything but letters, digits and "_./-".
+std::string shell_word(const std::string& s) {
+  const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '/' ||
+           c == '-';
+  });
+  if (plain) return s;
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
 }
 
-// The files the demo writes into dir, relative to it; existing ones (written by someone
-// else, under --replace) are reported as replaced.
-void note_replaced(const fs::path& dir, const std::vector<std::string>& files) {
-  std::vector<std::string> there;
-  for (const auto& f : files)
-    if (fs::exists(fs::symlink_status(dir / f))) there.push_back(f);
-  if (there.empty()) return;
-  fmt::print("0. dir:      replacing {} existing file{} in {}: {}{}\n", there.size(),
-             there.size() == 1 ? "" : "s", dir.string(),
-             fmt::join(there.begin(), there.begin() + std::min<size_t>(5, there.size()), ", "),
-             there.size() > 5 ? ", ..." : "");
+// Prints a line of the directory's report, as step 0.
+void print_dir_line(const std::string& line) {
+  if (!line.empty()) fmt::print("0. dir:      {}\n", line);
 }
 
 class Stopwatch {
@@ -177,24 +108,18 @@ class Stopwatch {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
-void print_components(const learner::Costmap& cm) {
-  fmt::print("   {:>5} {:>7} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7}\n", "index", "weight",
-             "mean_x", "mean_y", "sd_x", "sd_y", "corr", "yaw_mu", "kappa");
-  for (const auto& c : cm.components) {
-    const double sx = std::sqrt(c.cov(0, 0)), sy = std::sqrt(c.cov(1, 1));
-    fmt::print("   {:>5} {:>7.3f} {:>9.3f} {:>9.3f} {:>8.3f} {:>8.3f} {:>8.2f} {:>8.3f} {:>7.1f}\n",
-               c.index, c.weight, c.mean.x(), c.mean.y(), sx, sy, c.cov(0, 1) / (sx * sy), c.yaw_mu,
-               c.yaw_kappa);
-  }
-}
-
 int run(const Options& o) {
   Stopwatch sw;
   const fs::path dir = o.dir;
   const fs::path episodes = dir / "episodes";
   const fs::path db = dir / "demo.db";
   const fs::path png = dir / "spoon_costmap.png";
-  prepare_dir(dir, o.replace);
+  const output::MarkedDir marked{dir, kMarker, "demo", "--dir"};
+  // A demo directory from a placekb before the marker holds only the demo's own file
+  // names, so nothing of the user's is at stake: nothing is deleted, the demo's files are
+  // rewritten.
+  for (const auto& line : output::prepare_dir(marked, o.replace, earlier_demo))
+    print_dir_line(line);
 
   // What this run writes: the episodes' files, the store, the picture.
   generator::GenOptions go;
@@ -212,8 +137,8 @@ int run(const Options& o) {
   }
   for (const char* f : {"demo.db", "demo.db-wal", "demo.db-shm", "spoon_costmap.png"})
     files.push_back(f);
-  note_replaced(dir, files);
-  write_marker(dir, files);  // before writing, so that an interrupted run is cleaned up next time
+  print_dir_line(output::note_existing(marked, files));
+  output::write_marker(marked, files);  // first: an interrupted run is cleaned up next time
   for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db.string() + suffix);
 
   // 1. Demonstrations.
@@ -253,53 +178,53 @@ int run(const Options& o) {
              learned.models.size(), dest, learned.relations, sw.lap());
   fmt::print("   destination models (placements n, components k):\n{}\n", types);
 
-  // 4. The query: a bowl stands at its most popular place; where does the spoon go?
-  learner::CostmapEngine engine(store);
+  // 4. The query: a bowl stands at its most popular place; where does the spoon go? Asked
+  // as `placekb costmap` asks it (the default model: the arrangement model once learned,
+  // SPEC §8) and printed as it prints it, so the command shown reproduces the answer.
+  learner::PlacementEngine engine(store);
   const learner::Key key = engine.resolve_key({});
-  const auto bowls =
-      engine.query({"bowl", key, learner::Role::Destination, {}, learner::Weights::Learned});
+  const auto bowls = engine.query({"bowl",
+                                   key,
+                                   learner::Role::Destination,
+                                   {},
+                                   learner::ModelChoice::Default,
+                                   learner::Weights::Learned});
   const learner::Component* top = nullptr;
   for (const auto& c : bowls.components)
     if (!top || c.weight > top->weight) top = &c;
   if (!top) throw Error(Error::Kind::NotFound, "demo: no bowl model was learned");
-  const learner::PlacedObject bowl{"bowl", std::round(top->mean.x() * 1000) / 1000,
-                                   std::round(top->mean.y() * 1000) / 1000};
-  const auto cm =
-      engine.query({"spoon", key, learner::Role::Destination, {bowl}, learner::Weights::Learned});
+  const double bx = std::round(top->mean.x() * 1000) / 1000;
+  const double by = std::round(top->mean.y() * 1000) / 1000;
+  const auto answer = engine.query({"spoon",
+                                    key,
+                                    learner::Role::Destination,
+                                    {{"bowl", bx, by, std::nullopt}},
+                                    learner::ModelChoice::Default,
+                                    learner::Weights::Learned});
+  const std::string placed = fmt::format("--placed bowl:{},{}", bx, by);
   fmt::print(
       "4. query:    where does the spoon go, with a bowl at ({:.3f}, {:.3f})?  [{:.3f} s]\n"
-      "   (the same as: placekb --db {} costmap spoon --placed bowl:{},{} --model thesis)\n",
-      bowl.x, bowl.y, sw.lap(), db.string(), bowl.x, bowl.y);
-  std::string rule = learner::rule_name(cm.rule);
-  if (cm.rule == learner::CostmapRule::Relation) rule += " via " + cm.anchor;
-  fmt::print("   spoon = {} on {}, rule: {}; {} of its {} components left:\n", cm.type,
-             cm.surface.value_or("?"), rule, cm.components.size(), [&] {
-               auto m = learner::load_model(store, key, cm.type, learner::Role::Destination);
-               return m ? m->components.size() : 0;
-             }());
-  print_components(cm);
-  const auto poses = learner::sample_poses(cm.components, 3, o.seed);
-  fmt::print("   3 sampled spoon poses (seed {}):", o.seed);
-  for (const auto& p : poses) fmt::print("  ({:.3f}, {:.3f}, yaw {:.2f})", p.x, p.y, p.yaw);
-  fmt::print("\n");
+      "   (the same as: placekb --db {} costmap spoon {})\n",
+      bx, by, sw.lap(), shell_word(db.string()), placed);
+  std::istringstream text(cli::answer_text(answer));
+  for (std::string l; std::getline(text, l);) fmt::print("   {}\n", l);
+  learner::Sampler sampler(o.seed);
+  std::vector<learner::Pose> poses;
+  for (int i = 0; i < 3; ++i)
+    if (auto p = learner::sample_pose(answer, sampler)) poses.push_back(*p);
+  fmt::print(
+      "   {} sampled spoon poses (the same as: placekb --db {} sample spoon {} -n 3 --seed {}):\n",
+      poses.size(), shell_word(db.string()), placed, o.seed);
+  for (const auto& p : poses) fmt::print("   {:.5f} {:.5f} {:.5f}\n", p.x, p.y, p.yaw);
 
-  // 5. The picture.
-  // The picture is drawn from the placement query's answer to the same question (the
-  // thesis model pinned, as above), which carries the placed bowl's stored footprint.
-  learner::PlacementEngine answers(store);
-  const auto answer = answers.query({"spoon",
-                                     key,
-                                     learner::Role::Destination,
-                                     {{bowl.type, bowl.x, bowl.y, std::nullopt}},
-                                     learner::ModelChoice::Thesis,
-                                     learner::Weights::Learned});
+  // 5. The picture of that answer.
   const auto grid = learner::make_grid(answer);
   learner::RenderOptions ro;
   ro.seed = o.seed;
   learner::render_png(answer, grid, png.string(), ro);
   fmt::print("5. picture:  {} ({} x {} cells of {} m)  [{:.2f} s]\n", png.string(), grid.cols,
              grid.rows, grid.resolution, sw.lap());
-  fmt::print("   try: placekb --db {} evaluate\n", db.string());
+  fmt::print("   try: placekb --db {} evaluate\n", shell_word(db.string()));
   return 0;
 }
 
@@ -318,6 +243,8 @@ const cli::Registrar reg{
                    "Write into a --dir the demo did not make (files of the demo's names are "
                    "replaced, nothing else is deleted)");
       return [o](const cli::Context&) { return run(*o); };
-    }};
+    },
+    "it makes its own store, DIR/demo.db, in the directory that --dir names (default "
+    "placekb-demo)"};
 
 }  // namespace

@@ -1,14 +1,16 @@
-// `placekb seats [--json] [--png FILE] [--svg FILE] [--kitchen..--table..]`: the learned
-// seats of the arrangement model (SPEC §8): per key, each seat's index, position, facing
+// `placekb seats [--json] [--png FILE] [--svg FILE] [--replace] [--kitchen..--table..]`: the
+// learned seats of the arrangement model (SPEC §8): per key, each seat's index, position, facing
 // (radians, from the person into the table) and weight, and the number of dish and cutlery
 // placements it holds. --png/--svg draw the layout of one key (learner::render_seats_*):
-// the seats with their facing and every type's model placed at each seat.
+// the seats with their facing and every type's model placed at each seat, into a new file or
+// one placekb drew (cli/picture_options.h; other files with --replace).
 #include <fmt/format.h>
 
 #include <memory>
 
 #include "cli/command.h"
 #include "cli/json.h"
+#include "cli/picture_options.h"
 #include "db/store.h"
 #include "learner/arrangement.h"
 #include "learner/render.h"
@@ -20,7 +22,7 @@ using namespace placekb;
 struct Options {
   std::optional<std::string> kitchen, human, context, table;
   bool json = false;
-  std::string png, svg;
+  cli::PictureOptions pictures;
 };
 
 // The picture of one key's layout: each type's costmap with nothing placed is its
@@ -47,9 +49,9 @@ const cli::Registrar reg{
       sub.add_option("--context", o->context, "Only this context");
       sub.add_option("--table", o->table, "Only this table");
       sub.add_flag("--json", o->json, "Write JSON");
-      sub.add_option("--png", o->png, "Draw the seat layout of the key to this PNG file");
-      sub.add_option("--svg", o->svg, "Draw the seat layout of the key to this SVG file");
+      o->pictures.add(sub, "the seat layout of the key");
       return [o](const cli::Context& ctx) {
+        const auto replaced = o->pictures.check(ctx);
         auto store = cli::open_store(ctx.db_path, cli::Access::Read);
         std::vector<learner::Arrangement> all;
         for (const auto& key : learner::arrangement_keys(store)) {
@@ -58,7 +60,7 @@ const cli::Registrar reg{
             continue;
           if (auto a = learner::load_arrangement(store, key)) all.push_back(std::move(*a));
         }
-        if (!o->png.empty() || !o->svg.empty()) {
+        if (o->pictures.any()) {
           if (all.size() != 1) {
             fmt::print(stderr,
                        "placekb seats: {} keys have seats; a picture shows one (choose with "
@@ -68,8 +70,9 @@ const cli::Registrar reg{
           }
           learner::ArrangementEngine ae(store);
           const learner::SeatPicture pic = seat_picture(ae, all[0]);
-          if (!o->png.empty()) learner::render_seats_png(pic, o->png);
-          if (!o->svg.empty()) learner::render_seats_svg(pic, o->svg);
+          if (!o->pictures.png.empty()) learner::render_seats_png(pic, o->pictures.png);
+          if (!o->pictures.svg.empty()) learner::render_seats_svg(pic, o->pictures.svg);
+          cli::PictureOptions::print_report("seats", replaced);
         }
         if (o->json) {
           fmt::print("[");

@@ -31,6 +31,10 @@ struct CommandSpec {
   std::string name;
   std::string help;
   Setup setup;
+  // Empty for a command that opens the store; else it uses none, main.cpp refuses --db for
+  // it (a usage error, not an option accepted and ignored), and this says what it does
+  // instead: "it makes its own store, DIR/demo.db, in the directory --dir names".
+  std::string no_store;
 };
 
 std::vector<CommandSpec>& registry();
@@ -47,8 +51,8 @@ enum class Access { Read, Write, Create };
 db::Store open_store(const std::string& path, Access access);
 
 struct Registrar {
-  Registrar(std::string name, std::string help, Setup setup) {
-    registry().push_back({std::move(name), std::move(help), std::move(setup)});
+  Registrar(std::string name, std::string help, Setup setup, std::string no_store = "") {
+    registry().push_back({std::move(name), std::move(help), std::move(setup), std::move(no_store)});
   }
 };
 

@@ -29,7 +29,10 @@ struct RenderOptions {
 // A component this far below the heaviest one's weight adds nothing a planner would see.
 inline constexpr double kNegligibleShare = 0.01;
 
-// Writes the picture. Error(InvalidInput) when the file cannot be written.
+// Writes the picture, marked as placekb's (base/output_file.h: a PNG tEXt chunk
+// "Software" = "placekb", an SVG comment), so that a command may later overwrite it.
+// Whether path may be overwritten is the caller's check (output::check_pictures).
+// Error(InvalidInput) when the file cannot be written.
 void render_png(const PlacementAnswer& a, const Grid& grid, const std::string& path,
                 const RenderOptions& opts = {});
 void render_svg(const PlacementAnswer& a, const Grid& grid, const std::string& path,
@@ -64,6 +67,7 @@ struct SeatPicture {
   double pixels_per_metre = 320;
 };
 
+// Marked and checked as render_png's.
 void render_seats_png(const SeatPicture& pic, const std::string& path);
 void render_seats_svg(const SeatPicture& pic, const std::string& path);
 

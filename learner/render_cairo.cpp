@@ -1,9 +1,14 @@
 // The shared drawing of learner/render_cairo.h.
 #include "learner/render_cairo.h"
 
+#include "base/output_file.h"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <numbers>
 
 namespace placekb::learner::picture {
@@ -171,6 +176,23 @@ void check(cairo_status_t st, const std::string& path) {
   if (st != CAIRO_STATUS_SUCCESS)
     throw Error(Error::Kind::InvalidInput, fmt::format("{}: cannot write picture: {}", path,
                                                        cairo().cairo_status_to_string(st)));
+}
+
+cairo_status_t append_bytes(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+void save_marked(std::string bytes, const std::string& path, bool svg) {
+  bytes = svg ? output::mark_svg(std::move(bytes)) : output::mark_png(std::move(bytes));
+  errno = 0;
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (out) out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (out) out.flush();
+  if (!out)
+    throw Error(Error::Kind::InvalidInput,
+                fmt::format("{}: cannot write picture: {}", path,
+                            errno ? std::strerror(errno) : "write error"));
 }
 
 }  // namespace placekb::learner::picture

@@ -24,43 +24,43 @@ namespace placekb::learner::picture {
 
 // cairo is loaded on first use (base/dynlib.h): only a picture needs it, and it brings
 // X11, fontconfig and freetype into every process that links it.
-#define PLACEKB_CAIRO_FUNCTIONS(X)  \
-  X(cairo_arc)                      \
-  X(cairo_create)                   \
-  X(cairo_destroy)                  \
-  X(cairo_fill)                     \
-  X(cairo_get_source)               \
-  X(cairo_image_surface_create)     \
-  X(cairo_image_surface_get_data)   \
-  X(cairo_image_surface_get_stride) \
-  X(cairo_line_to)                  \
-  X(cairo_move_to)                  \
-  X(cairo_new_path)                 \
-  X(cairo_paint)                    \
-  X(cairo_pattern_set_filter)       \
-  X(cairo_rectangle)                \
-  X(cairo_restore)                  \
-  X(cairo_rotate)                   \
-  X(cairo_save)                     \
-  X(cairo_scale)                    \
-  X(cairo_select_font_face)         \
-  X(cairo_set_dash)                 \
-  X(cairo_set_font_size)            \
-  X(cairo_set_line_width)           \
-  X(cairo_set_source_rgb)           \
-  X(cairo_set_source_rgba)          \
-  X(cairo_set_source_surface)       \
-  X(cairo_show_text)                \
-  X(cairo_status)                   \
-  X(cairo_status_to_string)         \
-  X(cairo_stroke)                   \
-  X(cairo_surface_destroy)          \
-  X(cairo_surface_finish)           \
-  X(cairo_surface_flush)            \
-  X(cairo_surface_mark_dirty)       \
-  X(cairo_surface_status)           \
-  X(cairo_surface_write_to_png)     \
-  X(cairo_svg_surface_create)       \
+#define PLACEKB_CAIRO_FUNCTIONS(X)       \
+  X(cairo_arc)                           \
+  X(cairo_create)                        \
+  X(cairo_destroy)                       \
+  X(cairo_fill)                          \
+  X(cairo_get_source)                    \
+  X(cairo_image_surface_create)          \
+  X(cairo_image_surface_get_data)        \
+  X(cairo_image_surface_get_stride)      \
+  X(cairo_line_to)                       \
+  X(cairo_move_to)                       \
+  X(cairo_new_path)                      \
+  X(cairo_paint)                         \
+  X(cairo_pattern_set_filter)            \
+  X(cairo_rectangle)                     \
+  X(cairo_restore)                       \
+  X(cairo_rotate)                        \
+  X(cairo_save)                          \
+  X(cairo_scale)                         \
+  X(cairo_select_font_face)              \
+  X(cairo_set_dash)                      \
+  X(cairo_set_font_size)                 \
+  X(cairo_set_line_width)                \
+  X(cairo_set_source_rgb)                \
+  X(cairo_set_source_rgba)               \
+  X(cairo_set_source_surface)            \
+  X(cairo_show_text)                     \
+  X(cairo_status)                        \
+  X(cairo_status_to_string)              \
+  X(cairo_stroke)                        \
+  X(cairo_surface_destroy)               \
+  X(cairo_surface_finish)                \
+  X(cairo_surface_flush)                 \
+  X(cairo_surface_mark_dirty)            \
+  X(cairo_surface_status)                \
+  X(cairo_surface_write_to_png_stream)   \
+  X(cairo_svg_surface_create_for_stream) \
   X(cairo_translate)
 PLACEKB_DYNLIB_API(CairoApi, "libcairo.so.2", "drawing costmap pictures", PLACEKB_CAIRO_FUNCTIONS)
 inline const CairoApi& cairo() {
@@ -108,11 +108,20 @@ void draw_outline(cairo_t* cr, const Layout& l, const std::optional<Box>& box);
 // Error(InvalidInput) naming path unless st is success.
 void check(cairo_status_t st, const std::string& path);
 
-// Writes one picture of layout l to path, as PNG or SVG, drawn by draw(cr).
+// cairo's write function: appends to the std::string at closure.
+cairo_status_t append_bytes(void* closure, const unsigned char* data, unsigned int length);
+
+// Writes the picture's bytes to path with placekb's mark in them (base/output_file.h):
+// Error(InvalidInput) naming path when it cannot be written.
+void save_marked(std::string bytes, const std::string& path, bool svg);
+
+// Writes one picture of layout l to path, as PNG or SVG, drawn by draw(cr). The picture is
+// made in memory, then marked as placekb's and written.
 template <class Draw>
 void write_picture(const Layout& l, const std::string& path, bool svg, Draw&& draw) {
+  std::string bytes;
   std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surf(
-      svg ? cairo().cairo_svg_surface_create(path.c_str(), l.width, l.height)
+      svg ? cairo().cairo_svg_surface_create_for_stream(append_bytes, &bytes, l.width, l.height)
           : cairo().cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(l.width),
                                                static_cast<int>(l.height)),
       cairo().cairo_surface_destroy);
@@ -128,8 +137,10 @@ void write_picture(const Layout& l, const std::string& path, bool svg, Draw&& dr
     check(cairo().cairo_surface_status(surf.get()), path);
   } else {
     cairo().cairo_surface_flush(surf.get());
-    check(cairo().cairo_surface_write_to_png(surf.get(), path.c_str()), path);
+    check(cairo().cairo_surface_write_to_png_stream(surf.get(), append_bytes, &bytes), path);
   }
+  surf.reset();
+  save_marked(std::move(bytes), path, svg);
 }
 
 }  // namespace placekb::learner::picture

@@ -51,7 +51,10 @@ std::string slurp(const fs::path& p) {
 
 std::map<std::string, std::string> read_dir(const fs::path& dir) {
   std::map<std::string, std::string> m;
-  for (const auto& e : fs::directory_iterator(dir)) m[e.path().filename().string()] = slurp(e);
+  // The marker `placekb generate` leaves (base/output_file.h) is no generated log.
+  for (const auto& e : fs::directory_iterator(dir))
+    if (!e.path().filename().string().starts_with(".placekb-"))
+      m[e.path().filename().string()] = slurp(e);
   return m;
 }
 

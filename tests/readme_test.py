@@ -11,7 +11,10 @@ done) and ROS blocks (fenced ```ros-sh: they start long-running processes; `make
 written as a user in a checkout types them (`build/placekb`, `../shared/data`,
 `examples/...`, `prolog`); the temporary directory gets links with those names.
 
-A command is expected to exit 0, unless its line ends in a comment `# exits N`.
+A command is expected to exit 0, unless its line ends in a comment `# exits N`. A comment
+ending in `says "TEXT"` (`# says "TEXT"`, `# exits N; says "TEXT"`) also wants TEXT in
+what the command prints (stdout and stderr): the README's statements about refusals and
+reports are checked, not only their exit codes.
 A ```prolog block after a command that starts an interactive `swipl` is that session:
 its `?- Goal.` queries run in one swipl process started the same way; each must succeed or
 fail, never raise an error (a query whose expected answer in the README is `false.` may
@@ -43,16 +46,19 @@ def commands(text):
             cur += line.rstrip()[:-1] + " "
             continue
         cur += line
-        expected = 0
-        m = re.search(r"#\s*exits\s+(\d+)\s*$", cur)
+        expected, says = 0, None
+        m = re.search(r"#\s*exits\s+(\d+)\s*(;|$)", cur)
         if m:
             expected = int(m.group(1))
+        m = re.search(r"#.*\bsays\s+\"([^\"]*)\"\s*$", cur)
+        if m:
+            says = m.group(1)
         try:
             words = shlex.split(cur, comments=True)
         except ValueError:
             words = None
         if words:
-            out.append((cur.strip(), expected))
+            out.append((cur.strip(), expected, says))
         cur = ""
     return out
 
@@ -111,7 +117,7 @@ for lang, lineno, text in blocks:
         continue
     if lang != "sh":
         continue
-    for cmd, expected in commands(text):
+    for cmd, expected, says in commands(text):
         if re.match(r"^make\b", cmd):
             continue
         words = shlex.split(cmd, comments=True)
@@ -125,8 +131,9 @@ for lang, lineno, text in blocks:
         p = subprocess.run(["bash", "-c", shell], cwd=tmp, env=env, stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT, text=True, stdin=subprocess.DEVNULL)
         ran += 1
-        ok = p.returncode == expected
-        print(f"README.md:{lineno}: {'ok  ' if ok else 'FAIL'} exit {p.returncode} (want {expected}): {cmd}")
+        ok = p.returncode == expected and (says is None or says in p.stdout)
+        want = f"want {expected}" + (f", says {says!r}" if says is not None else "")
+        print(f"README.md:{lineno}: {'ok  ' if ok else 'FAIL'} exit {p.returncode} ({want}): {cmd}")
         if not ok:
             failures.append((lineno, cmd, p.stdout[-3000:]))
 
