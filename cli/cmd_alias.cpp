@@ -11,6 +11,22 @@ namespace {
 
 using placekb::cli::json_string;
 
+// `alias add` to a type that no placement, model or logged entity has: the alias is
+// stored (the type may come with later data), and stderr says so and how to see the
+// types there are, with the placement types (a typo of one shows).
+void warn_unknown_type(const placekb::db::Store& store, const std::string& type) {
+  const std::vector<std::string> known = placekb::db::placement_types(store);
+  std::string list;
+  for (size_t i = 0; i < known.size() && i < 12; ++i) list += (i ? ", " : "") + known[i];
+  if (known.size() > 12) list += ", ...";
+  fmt::print(stderr,
+             "placekb alias: warning: no placement, model or logged entity in this store has "
+             "type '{}'; the alias is stored and applies once such data is added (a type may be "
+             "learned later). The known types: `placekb placements` lists the stored "
+             "placements with their types ({}), `placekb stats` the logged entity classes\n",
+             type, list.empty() ? "none stored yet" : "here: " + list);
+}
+
 const placekb::cli::Registrar reg{
     "alias", "Manage type aliases (CRAM name -> VR type)", [](CLI::App& sub) {
       struct Opts {
@@ -36,6 +52,7 @@ const placekb::cli::Registrar reg{
         if (add->parsed()) {
           placekb::db::add_alias(store, o->alias, o->type);
           fmt::print("{} -> {}\n", o->alias, o->type);
+          if (!placekb::db::is_stored_type(store, o->type)) warn_unknown_type(store, o->type);
         } else if (rm->parsed()) {
           std::optional<std::string_view> t;
           if (!o->type.empty()) t = o->type;

@@ -3,11 +3,14 @@
 // - an episode with everything it owns (entities, events, their links, pose samples and
 //   the placements extracted from it; db/schema.cpp's ON DELETE CASCADE);
 // - an import's rows (NAME as `import-csv` printed it; `placekb stats` lists them).
-// All given names must exist (else nothing is removed). Models are derived data and are
-// left as they are: `learn` refits them from what is left (with --replace when some no
-// longer have enough placements).
+// All given names must exist: when any is not stored, nothing is removed and the error
+// names the unknown ones and lists every stored episode (import) name. Models are derived data and
+// are left as they are: `learn` refits them from what is left (with --replace when some no longer
+// have enough placements).
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,19 +44,62 @@ int64_t count(const db::Store& store, const char* sql, int64_t id) {
   return q.int64(0);
 }
 
-// Deletes episode `name` and what it owns. The episodes row is the ingest writer's
-// (docs/architecture.md); deleting it removes the rest through the schema's cascades.
+// Every stored episode name, in ingest order, and every import name.
+std::vector<std::string> episode_names(const db::Store& store) {
+  std::vector<std::string> out;
+  auto all = store.prepare("SELECT name FROM episodes ORDER BY id");
+  while (all.step()) out.push_back(all.text(0));
+  return out;
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  return v.empty() ? std::string("none") : fmt::format("{}", fmt::join(v, ", "));
+}
+
+// Error(NotFound) when any of the names is not stored, before anything is deleted: the
+// message names each unknown one and lists every stored name of its kind (the store as it
+// is, since nothing was removed), so a typo in one name never leaves a half-done removal.
+void require_known(const db::Store& store, const Options& o) {
+  const std::vector<std::string> episodes = episode_names(store);
+  std::vector<std::string> bad_episodes, bad_imports;
+  for (const auto& e : o.episodes)
+    if (!contains(episodes, e) && !contains(bad_episodes, e)) bad_episodes.push_back(e);
+  const auto imports = db::list_imports(store);
+  std::vector<std::string> import_names;
+  for (const auto& i : imports) import_names.push_back(i.name);
+  for (const auto& i : o.imports)
+    if (!contains(import_names, i) && !contains(bad_imports, i)) bad_imports.push_back(i);
+  if (bad_episodes.empty() && bad_imports.empty()) return;
+  auto quoted = [](const std::vector<std::string>& v) {
+    std::vector<std::string> q;
+    for (const auto& s : v) q.push_back("'" + s + "'");
+    return fmt::format("{}", fmt::join(q, ", "));
+  };
+  std::string msg = "nothing was removed: ";
+  if (!bad_episodes.empty())
+    msg += fmt::format("no episode named {} (the stored episodes: {})", quoted(bad_episodes),
+                       joined(episodes));
+  if (!bad_imports.empty()) {
+    std::vector<std::string> known;
+    for (const auto& i : imports)
+      known.push_back(fmt::format("{} ({} placements)", i.name, i.rows));
+    msg += fmt::format("{}no import named {} (the stored imports: {})",
+                       bad_episodes.empty() ? "" : "; ", quoted(bad_imports), joined(known));
+  }
+  throw Error(Error::Kind::NotFound, msg);
+}
+
+// Deletes episode `name` (known to be stored: require_known) and what it owns. The
+// episodes row is the ingest writer's (docs/architecture.md); deleting it removes the rest
+// through the schema's cascades.
 Removed remove_episode(const db::Store& store, const std::string& name) {
   auto find = store.prepare("SELECT id FROM episodes WHERE name = ?1");
   find.bind(1, name);
-  if (!find.step()) {
-    std::string known;
-    auto all = store.prepare("SELECT name FROM episodes ORDER BY id LIMIT 6");
-    for (int n = 0; all.step(); ++n)
-      known += n == 0 ? all.text(0) : n < 5 ? ", " + all.text(0) : std::string(", ...");
-    throw Error(Error::Kind::NotFound, fmt::format("no episode named '{}' (episodes: {})", name,
-                                                   known.empty() ? "none" : known));
-  }
+  if (!find.step()) throw Error(Error::Kind::Internal, "episode " + name + " vanished");
   const int64_t id = find.int64(0);
   Removed r{"episode", name};
   r.events = count(store, "SELECT count(*) FROM events WHERE episode_id = ?1", id);
@@ -68,13 +114,6 @@ Removed remove_episode(const db::Store& store, const std::string& name) {
 Removed remove_import(const db::Store& store, const std::string& name) {
   Removed r{"import", name};
   r.placements = db::delete_imported_placements(store, name);
-  if (r.placements == 0) {
-    std::string known;
-    for (const auto& i : db::list_imports(store))
-      known += fmt::format("{}{} ({} placements)", known.empty() ? "" : ", ", i.name, i.rows);
-    throw Error(Error::Kind::NotFound, fmt::format("no import named '{}' (imports: {})", name,
-                                                   known.empty() ? "none" : known));
-  }
   return r;
 }
 
@@ -95,8 +134,18 @@ const cli::Registrar reg{
         std::vector<Removed> removed;
         {
           db::Transaction tx(store);  // all or nothing
-          for (const auto& e : o->episodes) removed.push_back(remove_episode(store, e));
-          for (const auto& i : o->imports) removed.push_back(remove_import(store, i));
+          require_known(store, *o);
+          std::vector<std::string> done;  // a name given twice is removed once
+          for (const auto& e : o->episodes)
+            if (!contains(done, "e:" + e)) {
+              done.push_back("e:" + e);
+              removed.push_back(remove_episode(store, e));
+            }
+          for (const auto& i : o->imports)
+            if (!contains(done, "i:" + i)) {
+              done.push_back("i:" + i);
+              removed.push_back(remove_import(store, i));
+            }
           tx.commit();
         }
         const bool models = !learner::stored_keys(store).empty();

@@ -7,17 +7,28 @@
 
 namespace placekb::db {
 
-std::vector<std::string> resolve_type(const Store& store, std::string_view name) {
-  if (name.empty()) return {};
-  // An exact VR type wins over an alias of the same spelling, so a stored type is never
-  // shadowed by a user's alias. entities is probed first (indexed by class); placements
-  // and models are small.
+bool is_stored_type(const Store& store, std::string_view name) {
+  // entities is probed first (indexed by class); placements and models are small.
   auto exact = store.prepare(
       "SELECT EXISTS(SELECT 1 FROM entities WHERE class = ?1) "
       "OR EXISTS(SELECT 1 FROM models WHERE type = ?1) "
       "OR EXISTS(SELECT 1 FROM placements WHERE type = ?1)");
   exact.bind(1, name);
-  if (exact.step() && exact.int64(0) != 0) return {std::string(name)};
+  return exact.step() && exact.int64(0) != 0;
+}
+
+std::vector<std::string> placement_types(const Store& store) {
+  std::vector<std::string> out;
+  auto q = store.prepare("SELECT type FROM placements UNION SELECT type FROM models ORDER BY 1");
+  while (q.step()) out.push_back(q.text(0));
+  return out;
+}
+
+std::vector<std::string> resolve_type(const Store& store, std::string_view name) {
+  if (name.empty()) return {};
+  // An exact VR type wins over an alias of the same spelling, so a stored type is never
+  // shadowed by a user's alias.
+  if (is_stored_type(store, name)) return {std::string(name)};
 
   std::set<std::string> out;
   auto q = store.prepare("SELECT DISTINCT type FROM type_aliases WHERE alias = ?1 ORDER BY type");

@@ -19,6 +19,14 @@ namespace placekb::db {
 // SpoonSoup without an alias), in name order; empty when the name is unknown.
 std::vector<std::string> resolve_type(const Store& store, std::string_view name);
 
+// Whether name is exactly a stored VR type: a placements.type, entities.class or
+// models.type (the types resolve_type() returns as themselves).
+bool is_stored_type(const Store& store, std::string_view name);
+
+// The distinct types of the stored placements and models, in name order (what `alias
+// add` offers when its type is not stored).
+std::vector<std::string> placement_types(const Store& store);
+
 // Whether word (compared case-insensitively) is one of the words of type: its local
 // name split at case changes (SpoonSoup: spoon, soup; GlassRound; TeaSpoon), digits,
 // '_', '-', '.' and spaces; a type written in one case (SPOON, spoon) is one word. The

@@ -395,7 +395,7 @@ foreign_t pl_symbolic_location(term_t a0, int, control_t ctx) {
 // The options of costmap_sample/3 and costmap_samples/4: spread(F), 0 < F <= 1.
 double get_spread(term_t list) {
   static const OptionNames names{"spread"};
-  const OptionValues v = read_options(list, names, true);
+  const OptionValues v = read_options(list, names);
   if (!v.has(0)) return 1.0;
   const double f = get_number(v[0]);  // type_error(number, F) for a non-number
   if (!(f > 0 && f <= 1)) throw_domain_error("placekb_spread", v[0], "0 < F =< 1");

@@ -373,6 +373,17 @@ OptionNames::OptionNames(std::initializer_list<const char*> names) {
   for (const char* n : names) atoms_.push_back(atom(n));
 }
 
+std::string OptionNames::list() const {
+  std::string out;
+  for (atom_t a : atoms_) {
+    size_t len = 0;
+    const char* text = PL_atom_nchars(a, &len);  // the names are ASCII (OptionNames' callers)
+    if (!out.empty()) out += ", ";
+    if (text) out.append(text, len);
+  }
+  return out;
+}
+
 int OptionNames::index(atom_t name) const {
   for (size_t i = 0; i < atoms_.size(); ++i) {
     if (atoms_[i] == name) return static_cast<int>(i);
@@ -380,7 +391,7 @@ int OptionNames::index(atom_t name) const {
   return -1;
 }
 
-OptionValues read_options(term_t list, const OptionNames& names, bool strict) {
+OptionValues read_options(term_t list, const OptionNames& names) {
   static const functor_t f_eq = functor("=", 2);
   OptionValues out;
   out.values_ = PL_new_term_refs(static_cast<int>(names.size()));
@@ -399,8 +410,13 @@ OptionValues read_options(term_t list, const OptionNames& names, bool strict) {
       throw_type_error("option", opt);  // instantiation_error when opt is unbound
     }
     const int i = names.index(name);
-    if (i < 0 && strict) throw_domain_error("placekb_option", opt);
-    if (i < 0 || out.has(i)) return;
+    if (i < 0) {
+      term_t n = new_term();
+      PL_put_atom(n, name);
+      throw_domain_error("placekb_option", opt,
+                         "unknown option " + get_text(n) + "; the options are: " + names.list());
+    }
+    if (out.has(i)) return;
     out.present_ |= uint64_t{1} << i;
     if (!PL_put_term(out.values_ + i, value)) throw Raised{};
   });

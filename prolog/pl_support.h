@@ -135,12 +135,14 @@ void for_each_element(term_t list, F&& f) {
 }
 
 // ---- options --------------------------------------------------------------------
-// The option names a predicate reads (at most 64), as atoms created once: hold it in a
-// function-local static. Throws Error(Internal) for more than 64.
+// The option names a predicate accepts (at most 64), as atoms created once: hold it in a
+// function-local static. Throws Error(Internal) for more than 64. Each predicate's list is
+// the one place that says which options it takes (SPEC §11: every option list is checked).
 class OptionNames {
  public:
   OptionNames(std::initializer_list<const char*> names);
   int index(atom_t name) const;  // position in the list, or -1
+  std::string list() const;      // "kitchen, human, ...", for messages
   size_t size() const { return atoms_.size(); }
 
  private:
@@ -154,24 +156,24 @@ class OptionValues {
   term_t operator[](int i) const { return values_ + i; }
 
  private:
-  friend OptionValues read_options(term_t list, const OptionNames& names, bool strict);
+  friend OptionValues read_options(term_t list, const OptionNames& names);
   term_t values_ = 0;
   uint64_t present_ = 0;
 };
 
-// The one option-list reader of the foreign layer, used by every predicate that takes
-// options (placekb.pl passes them through). They are read here rather than in placekb.pl
-// with library(option), the rocksdb4pl way, for placement_costmap/3's hot path: nine
-// option/3 calls cost 3.6 us there, as much as the whole query (3.8 us, bench/costmap.sh,
-// components only); this walk does not show in that p50. It reads a list the way
-// library(option) does: elements Name(Value) or Name = Value; the first occurrence of a
-// name wins (so [role(storage)|Options] overrides Options); names not in `names` are
-// ignored, or with `strict` raise domain_error(placekb_option, E) (for predicates whose
-// options are few and new, where a misspelt one would silently change nothing). It
-// checks the list's shape only; converting the values is the caller's, in the order it
-// chooses. Errors: those of require_list(), instantiation_error for an unbound element,
-// type_error(option, E) for an element that is no option.
-OptionValues read_options(term_t list, const OptionNames& names, bool strict = false);
+// The one option-list reader and checker of the foreign layer, used by every predicate
+// that takes options (placekb.pl passes them through). They are read here rather than in
+// placekb.pl with library(option), the rocksdb4pl way, for placement_costmap/3's hot path:
+// nine option/3 calls cost 3.6 us there, as much as the whole query (3.8 us,
+// bench/costmap.sh, components only); this walk does not show in that p50. It reads a list
+// the way library(option) does: elements Name(Value) or Name = Value; the first occurrence
+// of a name wins (so [role(storage)|Options] overrides Options). A name not in `names`
+// raises domain_error(placekb_option, E) in the context of the predicate called (SPEC
+// §11), so that a misspelt option (place([...]) for placed([...])) is not silently
+// ignored. It checks the list's shape and the names only; converting the values is the
+// caller's, in the order it chooses. Errors: those of require_list(), instantiation_error
+// for an unbound element, type_error(option, E) for an element that is no option.
+OptionValues read_options(term_t list, const OptionNames& names);
 
 // ---- unifying results (false on failure to unify) ---------------------------------
 inline bool unify_atom(term_t t, std::string_view s) {

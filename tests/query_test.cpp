@@ -420,4 +420,12 @@ TEST_CASE("placekb query prints bindings or false", "[query][cli]") {
   CHECK(WEXITSTATUS(status) == 1);
   CHECK(run("ep_inst(u_1)", status) == "true\n");
   CHECK(WEXITSTATUS(status) == 0);
+  // Issue 22 item 12: variables left unbound are omitted, as the SWI-Prolog top level
+  // does (it printed `O = _8184`); two that share one are `X = Y`; fresh variables inside
+  // a value are _A, _B, ...
+  CHECK(run("ep_inst(E), O = O", status) == "E = u_0\n\nE = u_1\n");
+  CHECK(run("ep_inst(u_1), length([O], 1)", status) == "true\n");
+  CHECK(WEXITSTATUS(status) == 0);
+  CHECK(run("X = Y, ep_inst(u_1)", status) == "X = Y\n");
+  CHECK(run("length(L, 2), Z = f(W)", status) == "L = [_A,_B]\nZ = f(W)\n");
 }

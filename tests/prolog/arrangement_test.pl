@@ -91,6 +91,30 @@ test(placed_with_yaw) :-
     M = costmap([_|_], none, keepout(_, [_, placed('SpoonSoup', _, _, Yaw, box(_, _))])),
     assertion(Yaw =:= 0.0).
 
+% weights(uniform) applies under the arrangement model too (SPEC §11, issue 22 item 6):
+% 1/N each, the same components (means, covariances) as the learned weights give, with
+% and without a placed bowl; the learned weights differ, so uniform changed something.
+test(weights_uniform_under_the_arrangement) :-
+    % Two bowls at two seats start two settings: two components of different learned weights.
+    forall(member(Placed, [[], [placed(bowl, -0.75, 1.06), placed(bowl, -1.1, 1.06)]]),
+           ( placement_costmap(spoon, [grid(false), placed(Placed)], costmap(L, none, K)),
+             placement_costmap(spoon, [grid(false), placed(Placed), weights(uniform)],
+                               costmap(U, none, K1)),
+             assertion(K1 == K),
+             length(U, N), length(L, NL),
+             assertion(N == NL), assertion(N > 1),
+             forall(member(component(_, W, _, _, _), U), assertion(abs(W - 1/N) < 1e-12)),
+             maplist([component(I, _, Me, C, Y), component(I, _, Me, C, Y)]>>true, U, L),
+             findall(W, member(component(_, W, _, _, _), L), LW),
+             sort(LW, Distinct), length(Distinct, ND),
+             assertion(ND > 1) )).
+
+% The issue's typo: place([...]) for placed([...]) is an error now, not the costmap of an
+% empty table.
+test(typo_of_placed, [error(domain_error(placekb_option, place(_)),
+                            context(placekb:placement_costmap/3, _))]) :-
+    placement_costmap(spoon, [place([placed(bowl, -0.75, 1.06)])], _).
+
 test(nan_is_a_type_error, [error(type_error(_, _))]) :-
     X is nan,
     placement_costmap(spoon, [placed([placed(bowl, X, 1.0)])], _).

@@ -129,6 +129,16 @@ test(permutations) :-
     forall(permutation(Placed, P),
            ( placement_costmap(spoon, [model(thesis), placed(P)], M), assertion(M == First) )).
 
+% A yaw on a placed object is a documented no-op under the thesis model (its relations
+% use positions only, SPEC §5): placed/4 answers exactly what placed/3 does, grid included.
+test(placed_yaw_is_a_no_op_under_thesis) :-
+    forall(member(Yaw, [0.0, 1.3, -2.5]),
+           ( placement_costmap(spoon, [model(thesis), placed([placed(bowl, -0.75, 1.06)])], M3),
+             placement_costmap(spoon, [model(thesis), placed([placed(bowl, -0.75, 1.06, Yaw)])],
+                               M4),
+             assertion(M3 = costmap([_|_], grid(_, _, _, _, _, _))),
+             assertion(M4 == M3) )).
+
 test(weights_uniform) :-
     placement_costmap(spoon, [model(thesis), weights(uniform), grid(false)], costmap(Comps, none)),
     length(Comps, N),
