@@ -256,6 +256,7 @@ JsonLogResult parse_event_json(const std::string& path, std::string_view bytes,
   std::vector<Located> entity_ids, event_ids;
   std::vector<size_t> event_end_offs;
   size_t ep_end_off = 0;
+  bool has_entities = false, has_events = false;
 
   try {
     od::parser parser;
@@ -293,6 +294,7 @@ JsonLogResult parse_event_json(const std::string& path, std::string_view bytes,
         ep_end_off = r.offset(v);
         ep.end = r.number(v, k);
       } else if (k == "entities") {
+        has_entities = true;
         size_t aoff = r.offset(v);
         r.elements(r.array(v, k), aoff, [&](od::value ev) {
           size_t eoff = r.offset(ev);
@@ -345,6 +347,7 @@ JsonLogResult parse_event_json(const std::string& path, std::string_view bytes,
           ep.entities.push_back(std::move(en));
         });
       } else if (k == "events") {
+        has_events = true;
         size_t aoff = r.offset(v);
         r.elements(r.array(v, k), aoff, [&](od::value ev) {
           size_t eoff = r.offset(ev);
@@ -449,6 +452,17 @@ JsonLogResult parse_event_json(const std::string& path, std::string_view bytes,
     r.fail_at(ep_end_off, fmt::format("the episode ends before it starts (start {}, end {}; "
                                       "expected end >= start)",
                                       *ep.start, *ep.end));
+  }
+  // A file named like an event log is one (SPEC §11): without its two arrays it is
+  // malformed, not an episode with no time span.
+  if (!has_entities || !has_events) {
+    throw Error(Error::Kind::InvalidInput,
+                fmt::format("{}: byte 0: no {} (an event log needs \"entities\" and \"events\" "
+                            "arrays, even when empty)",
+                            path,
+                            !has_entities && !has_events ? "\"entities\" and no \"events\""
+                            : !has_entities              ? "\"entities\""
+                                                         : "\"events\""));
   }
   return res;
 }

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "base/error.h"
+#include "base/output_file.h"
 
 namespace placekb::ingest {
 namespace fs = std::filesystem;
@@ -81,7 +82,9 @@ Discovery discover(const std::vector<std::string>& paths) {
                p, fs::directory_options::skip_permission_denied, ec);
            it != fs::recursive_directory_iterator(); it.increment(ec)) {
         if (ec) break;
-        if (it->is_regular_file(ec)) add(it->path(), a);
+        // A marker of a directory placekb generated is no log and no news.
+        if (it->is_regular_file(ec) && !output::is_marker_name(it->path().filename().string()))
+          add(it->path(), a);
       }
       if (ec) {
         throw Error(Error::Kind::InvalidInput, fmt::format("{}: {}", arg, ec.message()));
@@ -93,7 +96,7 @@ Discovery discover(const std::vector<std::string>& paths) {
 
   // (directory, id) -> candidate; lone JSONs only count where no named log has the id.
   std::map<std::pair<std::string, std::string>, Candidate> events;
-  std::map<std::pair<std::string, std::string>, std::string> raws;
+  std::map<std::pair<std::string, std::string>, std::pair<std::string, size_t>> raws;
   std::map<std::pair<std::string, std::string>, std::pair<std::string, LogFormat>> lones;
   std::map<std::pair<std::string, std::string>, size_t> lone_args;
   for (const auto& [p, arg] : ordered) {
@@ -107,7 +110,8 @@ Discovery discover(const std::vector<std::string>& paths) {
             p.extension() == ".csv" ? " (a CSV file: `placekb import-csv` reads those)" : ""));
         break;
       case Role::Event: {
-        auto [it, fresh] = events.try_emplace(key, Candidate{c.id, p.string(), c.format, {}, arg});
+        auto [it, fresh] =
+            events.try_emplace(key, Candidate{c.id, p.string(), c.format, {}, arg, std::nullopt});
         if (!fresh) {
           throw Error(Error::Kind::Conflict,
                       fmt::format("{}: two event logs for episode id '{}': {} and {}", dir, c.id,
@@ -116,11 +120,11 @@ Discovery discover(const std::vector<std::string>& paths) {
         break;
       }
       case Role::Raw: {
-        auto [it, fresh] = raws.try_emplace(key, p.string());
+        auto [it, fresh] = raws.try_emplace(key, p.string(), arg);
         if (!fresh) {
           throw Error(Error::Kind::Conflict,
                       fmt::format("{}: two pose streams for episode id '{}': {} and {}", dir, c.id,
-                                  it->second, p.string()));
+                                  it->second.first, p.string()));
         }
         break;
       }
@@ -143,9 +147,10 @@ Discovery discover(const std::vector<std::string>& paths) {
           "{}: not a RobCoG log (episode id '{}' has a named event log)", path, key.second));
       continue;
     }
-    events.emplace(key, Candidate{key.second, path, format, {}, lone_args.at(key)});
+    events.emplace(key, Candidate{key.second, path, format, {}, lone_args.at(key), std::nullopt});
   }
-  for (auto& [key, path] : raws) {
+  for (auto& [key, raw] : raws) {
+    const auto& [path, arg] = raw;
     auto it = events.find(key);
     if (it == events.end()) {
       out.skipped.push_back(fmt::format(
@@ -153,6 +158,22 @@ Discovery discover(const std::vector<std::string>& paths) {
       continue;
     }
     it->second.raw_path = path;
+    if (!out.args[arg].directory) it->second.raw_arg = arg;
+  }
+  // An event log named on its own pairs with the pose stream beside it, as it would in a
+  // directory ingest: ingesting the file first and the directory later then agree.
+  for (auto& [key, cand] : events) {
+    if (!cand.raw_path.empty() || out.args[cand.arg].directory) continue;
+    fs::path dir = fs::path(cand.event_path).parent_path();
+    for (const std::string& name : {"RawData_" + cand.id + ".json", cand.id + "_RawData.json"}) {
+      std::error_code ec;
+      fs::path raw = dir / name;
+      if (!fs::is_regular_file(raw, ec)) continue;
+      cand.raw_path = raw.string();
+      out.paired.push_back(
+          fmt::format("{} with {} (the pose stream beside it)", cand.event_path, cand.raw_path));
+      break;
+    }
   }
   for (auto& [key, cand] : events) out.candidates.push_back(std::move(cand));
   std::sort(out.skipped.begin(), out.skipped.end());

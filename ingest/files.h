@@ -10,6 +10,7 @@
 // entities and time span come from the event log, so poses alone do not make one.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,8 @@ struct Candidate {
   LogFormat format = LogFormat::Json;
   std::string raw_path;  // empty when there is none
   size_t arg = 0;        // the index of the path argument the event log was found under
+  // The path argument that named the pose stream, when it was named on its own.
+  std::optional<size_t> raw_arg;
 };
 
 // What one path argument held, for "no RobCoG logs found in PATH".
@@ -37,6 +40,9 @@ struct Discovery {
   std::vector<Candidate> candidates;  // sorted by (directory, id): a stable write order
   std::vector<std::string> skipped;   // "path: reason", once per file
   std::vector<ArgFiles> args;         // one per path argument, in order
+  // "EVENT with RAW (beside it)": an event log named on its own takes the pose stream of
+  // its id from its directory, as a directory ingest would pair them.
+  std::vector<std::string> paired;
 };
 
 // Walks files and directories (recursively, following no symlinked directories twice).

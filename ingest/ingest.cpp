@@ -70,6 +70,14 @@ Parsed parse_candidate(const Candidate& c, const Options& opts) {
   std::string bytes = read_file(c.event_path);
   if (c.format == LogFormat::Owl || c.format == LogFormat::LoneOwl) {
     OwlDocument doc = parse_owl(c.event_path, bytes, c.id);
+    // Named like an event log, it is one (SPEC §11): never an ontology, never empty.
+    if (c.format == LogFormat::Owl && !doc.has_experiment) {
+      throw Error(Error::Kind::InvalidInput,
+                  fmt::format("{}: no experiment individual (a file named like an event log needs "
+                              "an individual of knowrob:UnrealExperiment; an ontology is named "
+                              "otherwise, e.g. {}.owl)",
+                              c.event_path, c.id));
+    }
     if (doc.ontology) {
       p.ontology = std::move(doc.ontology);
       p.ontology->content_hash = "xxh64:" + hex64(hash_bytes(bytes.data(), bytes.size()));
@@ -208,6 +216,7 @@ void write_episode(Run& run, size_t i, const Candidate& c, const std::function<P
       return;
     }
     run.found[c.arg] = true;
+    if (c.raw_arg) run.found[*c.raw_arg] = true;
     if (p.ontology) {
       OntologyResult r;
       r.name = p.ontology->name;
@@ -248,6 +257,7 @@ void write_episode(Run& run, size_t i, const Candidate& c, const std::function<P
     writer.abort();
     if (!run.opts.keep_going || interrupted()) throw;
     run.found[c.arg] = true;  // a bad log is still a log
+    if (c.raw_arg) run.found[*c.raw_arg] = true;
     run.outcome(failed(t.name, e));
   }
 }
@@ -440,6 +450,7 @@ Report ingest_paths(const db::Store& store, const std::vector<std::string>& path
   writer.emplace(store, opts, /*per_episode_txn=*/opts.keep_going);
   Run run(*writer, opts, report, disc.candidates.size(), paths.size());
   for (auto& line : disc.skipped) run.skipped(std::move(line));
+  report.paired = disc.paired;
   try {
     if (opts.jobs <= 1) {
       run_inline(disc.candidates, run);

@@ -86,6 +86,7 @@ struct Report {
   std::vector<EpisodeResult> episodes;
   std::vector<OntologyResult> ontologies;
   std::vector<std::string> skipped;  // files that are not RobCoG logs
+  std::vector<std::string> paired;   // event logs named alone, paired with RawData beside
   // One line per path argument under which no episode was found: "no RobCoG logs found in
   // PATH (...)", with a hint at `placekb import-csv` where the path holds CSV files.
   std::vector<std::string> no_logs;

@@ -314,9 +314,9 @@ TEST_CASE("malformed inputs: one-line messages naming file and place, store unch
       DYNAMIC_SECTION(c.name << " (jobs " << jobs << ")") {
         TempDir dir("ingest_bad");
         // A store that already holds a good episode.
-        write_file(
-            dir.file("good/EventData_good.json"),
-            R"({"format": "robcog-events/1", "episode": "good", "entities": [{"id": "A_1"}]})");
+        write_file(dir.file("good/EventData_good.json"),
+                   R"({"format": "robcog-events/1", "episode": "good", "entities": [{"id": "A_1"}],
+                 "events": []})");
         auto store = db::Store::open(dir.file("kb.db"));
         ingest::ingest_paths(store, {dir.file("good")}, ingest::Options{});
         auto before = snapshot(store);
