@@ -2,11 +2,13 @@
 // as one import (SPEC §11, reasoner/csv.h): under a name of its own (the file's base name,
 // with a suffix when another import holds it), which it prints; identical content imports
 // nothing; --replace NAME replaces the rows of import NAME and says how many it replaced.
-// A bad row imports nothing.
+// A bad row imports nothing, and so does a row outside its surface's stored extent
+// (learner/outside.h).
 #include <fmt/format.h>
 
 #include "cli/command.h"
 #include "db/store.h"
+#include "learner/outside.h"
 #include "reasoner/csv.h"
 
 namespace {
@@ -29,6 +31,10 @@ const cli::Registrar reg{
         auto store = cli::open_store(ctx.db_path, cli::Access::Create);
         reasoner::CsvImportOptions io;
         if (!o->replace.empty()) io.replace = o->replace;
+        // SPEC §11: a row outside its surface's stored extent refuses the whole file.
+        io.check = [&](const std::vector<db::PlacementRow>& rows) {
+          learner::refuse_outside(store, rows, o->file);
+        };
         const auto r = reasoner::import_csv_file(store, o->file, io);
         using Status = reasoner::CsvImport::Status;
         switch (r.status) {

@@ -43,7 +43,7 @@ std::string json_refs(const std::vector<learner::ModelRef>& refs) {
   return out + "]";
 }
 
-void print_json(const learner::LearnReport& r) {
+void print_json(const learner::LearnReport& r, bool included) {
   fmt::print("{{\"models\":[");
   for (size_t i = 0; i < r.models.size(); ++i) {
     const auto& m = r.models[i];
@@ -66,12 +66,27 @@ void print_json(const learner::LearnReport& r) {
                            json_string(u.kitchen), json_string(u.surface), u.rows);
   }
   unknown += "]";
+  std::string outside = "[";
+  for (size_t i = 0; i < r.outside.size(); ++i) {
+    const auto& u = r.outside[i];
+    outside += fmt::format(
+        "{}{{\"source\":{},\"line\":{},\"episode\":{},\"type\":{},\"end\":{},\"surface\":{},"
+        "\"x\":{},\"y\":{},\"beyond\":{}}}",
+        i ? "," : "", json_string(u.source),
+        u.source_row ? std::to_string(*u.source_row) : std::string("null"),
+        u.episode.empty() ? std::string("null") : json_string(u.episode), json_string(u.type),
+        json_string(u.destination ? "destination" : "storage"), json_string(u.surface),
+        json_number(u.x), json_number(u.y), json_number(u.beyond));
+  }
+  outside += "]";
   fmt::print(
       "\n],\"refit\":{},\"reused\":{},\"removed\":{},\"relations\":{},"
       "\"placements\":{{\"total\":{},\"complete\":{},\"incomplete\":{},\"no_pose\":{},"
-      "\"no_surface\":{}}},\"skipped\":{},\"removed_models\":{},\"unknown_surfaces\":{}}}\n",
+      "\"no_surface\":{}}},\"skipped\":{},\"removed_models\":{},\"unknown_surfaces\":{},"
+      "\"outside\":{},\"outside_checked\":{},\"outside_included\":{}}}\n",
       r.refit, r.reused, r.removed, r.relations, p.total, p.complete, p.total - p.complete,
-      p.no_pose, p.no_surface, json_refs(r.skipped), json_refs(r.removed_models), unknown);
+      p.no_pose, p.no_surface, json_refs(r.skipped), json_refs(r.removed_models), unknown, outside,
+      r.outside_checked ? "true" : "false", r.outside.empty() || !included ? "false" : "true");
 }
 
 // What was not learned, and why (after the table).
@@ -90,6 +105,15 @@ void print_notes(const learner::LearnReport& r, const learner::LearnOptions& o) 
         "left out: {} destination placements on {} (kitchen {}): the surface's pose is unknown, "
         "so --frame surface cannot place them (placekb surface set {} {} ...)\n",
         u.rows, u.surface, u.kitchen, u.kitchen, u.surface);
+  if (!r.outside_checked && p.complete > 0)
+    fmt::print(
+        "not checked: no surface extent is stored, so placements were not checked against "
+        "their surfaces (placekb surface set KITCHEN NAME ...)\n");
+  if (!r.outside.empty())
+    fmt::print("{} {} placement end(s) outside their surface's stored extent{}:{}\n",
+               o.include_outside ? "learned from (--include-outside)" : "left out:",
+               r.outside.size(), o.include_outside ? "" : " (--include-outside learns from them)",
+               learner::describe_outside(r.outside, 20));
   // Skipped models, one line per key (they come in key order).
   for (size_t i = 0; i < r.skipped.size(); ++i) {
     const auto& m = r.skipped[i];
@@ -160,6 +184,9 @@ const cli::Registrar reg{
       sub.add_flag("--replace", a->opts.replace,
                    "remove the models that no longer have enough placements (else learn "
                    "refuses and names them)");
+      sub.add_flag("--include-outside", a->opts.include_outside,
+                   "also learn from placements outside their surface's stored extent (by "
+                   "default they are left out and named)");
       sub.add_flag("--json", a->json, "print the summary as JSON");
       return [a](const cli::Context& ctx) {
         a->opts.criterion = learner::parse_criterion(a->criterion);
@@ -168,7 +195,7 @@ const cli::Registrar reg{
         reasoner::refresh_placements(store);
         learner::LearnReport r = learner::learn(store, a->opts);
         if (a->json) {
-          print_json(r);
+          print_json(r, a->opts.include_outside);
         } else {
           print_table(r);
           print_notes(r, a->opts);

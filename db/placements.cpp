@@ -125,10 +125,10 @@ void for_each_complete_placement(const Store& store,
   auto q = store.prepare(
       "SELECT kitchen, human, context, table_name, type, from_location, to_location, "
       "from_x, from_y, from_yaw, to_x, to_y, to_yaw, from_sx, from_sy, from_syaw, "
-      "to_sx, to_sy, to_syaw FROM placements WHERE complete = 1 "
+      "to_sx, to_sy, to_syaw, pk FROM placements WHERE complete = 1 "
       "ORDER BY kitchen, human, context, table_name, type");
   while (q.step()) {
-    f({q.text_view(0), q.text_view(1), q.text_view(2), q.text_view(3), q.text_view(4),
+    f({q.int64(19), q.text_view(0), q.text_view(1), q.text_view(2), q.text_view(3), q.text_view(4),
        opt_view(q, 5), opt_view(q, 6), read_pose(q, 7), read_pose(q, 10), read_pose(q, 13),
        read_pose(q, 16)});
   }

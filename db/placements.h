@@ -75,6 +75,7 @@ std::vector<Placement> list_placements(const Store& store, const PlacementFilter
 
 // One complete row as learning reads it; the views are valid during the callback.
 struct CompletePlacement {
+  int64_t pk = 0;
   std::string_view kitchen, human, context, table, type;
   std::optional<std::string_view> from_location, to_location;
   std::optional<Pose2D> from, to;                  // map frame

@@ -31,6 +31,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -158,7 +159,9 @@ struct ArrangementInputs {
   std::vector<Key> stale;
   bool operator==(const ArrangementInputs&) const = default;
 };
-ArrangementInputs read_arrangement_inputs(const db::Store& store);
+// exclude: placement pks left out (learner/outside.h: rows outside their surface).
+ArrangementInputs read_arrangement_inputs(const db::Store& store,
+                                          const std::set<int64_t>& exclude = {});
 // The arrangements fitted from `in` without touching the store: a key without dish or
 // cutlery placements gets no seats (saving it deletes its rows), as does every stale key.
 struct ArrangementFits {

@@ -238,7 +238,8 @@ std::vector<ArrangementPoint> arrangement_points(const db::Store& store, const K
 
 // One read of every complete placement, split by key in the order read: each key's points
 // are the rows arrangement_points(key) reads, in its order (the same ORDER BY, filtered).
-ArrangementInputs read_arrangement_inputs(const db::Store& store) {
+ArrangementInputs read_arrangement_inputs(const db::Store& store,
+                                          const std::set<int64_t>& exclude) {
   ArrangementInputs in;
   in.classes = load_classes(store);
   in.footprints = load_footprints(store);
@@ -246,6 +247,7 @@ ArrangementInputs read_arrangement_inputs(const db::Store& store) {
   db::PlacementFilter f;
   f.complete_only = true;
   db::for_each_placement(store, f, [&](const db::PlacementRow& r) {
+    if (exclude.count(r.pk)) return;
     auto& [pts, locations] = by[Key{r.kitchen, r.human, r.context, r.table}];
     auto a = point_of(r);
     if (!a) return;

@@ -17,6 +17,7 @@
 #include "db/placements.h"
 #include "db/surfaces.h"
 #include "learner/gmm.h"
+#include "learner/outside.h"
 #include "learner/parallel.h"
 #include "learner/silhouette.h"
 #include "learner/vonmises.h"
@@ -116,12 +117,14 @@ std::optional<std::string> owned(const std::optional<std::string_view>& s) {
 
 // Collects the model inputs of every qualifying (key, type, role); the ones with too few
 // rows and the rows without a surface frame go into the report.
-std::vector<Input> collect(const db::Store& store, const LearnOptions& o, LearnReport& report) {
+std::vector<Input> collect(const db::Store& store, const LearnOptions& o, LearnReport& report,
+                           const std::set<int64_t>& exclude) {
   // Byte-wise key order (db::for_each_complete_placement), like std::string's, so models
   // come out in the same order as a std::map over (key, type) would give.
   std::vector<std::pair<TypeKey, std::vector<Sample>>> groups;
   std::map<std::pair<std::string, std::string>, std::map<std::string, int>> storage_counts;
   db::for_each_complete_placement(store, [&](const db::CompletePlacement& p) {
+    if (exclude.count(p.pk)) return;
     bool same = !groups.empty();
     if (same) {
       const auto& [k, t] = groups.back().first;
@@ -337,7 +340,13 @@ LearnReport learn_once(const db::Store& store, const LearnOptions& o, bool& chan
   const db::ChangeStamp before = store.change_stamp();
   LearnReport report;
   report.placements = db::count_placements(store);
-  const std::vector<Input> inputs = collect(store, o, report);
+  // SPEC §11: placements outside their surface's stored extent are named, and left out
+  // unless asked for.
+  const OutsideCheck outside = check_outside(store);
+  report.outside = outside.rows;
+  report.outside_checked = outside.surfaces > 0;
+  const std::set<int64_t> exclude = o.include_outside ? std::set<int64_t>{} : outside.pks();
+  const std::vector<Input> inputs = collect(store, o, report, exclude);
 
   std::map<std::tuple<Key, std::string, Role>, Model> stored;
   for (Model& m : load_models(store))
@@ -420,7 +429,7 @@ LearnReport learn_once(const db::Store& store, const LearnOptions& o, bool& chan
                         arrangement_keys(store).empty())) {
     ArrangementOptions ao;
     ao.seed = o.seed;
-    arrangement = fit_arrangements(store, ao);
+    arrangement = fit_arrangements(read_arrangement_inputs(store, exclude), ao);
   }
 
   if (o.after_fit) o.after_fit();
@@ -428,9 +437,11 @@ LearnReport learn_once(const db::Store& store, const LearnOptions& o, bool& chan
   if (store.change_stamp().data_version != before.data_version) {
     // Someone committed since the reads: write only if what was fitted is still stored.
     LearnReport again;
-    const auto now = collect(store, o, again);
+    const std::set<int64_t> now_out =
+        o.include_outside ? std::set<int64_t>{} : check_outside(store).pks();
+    const auto now = collect(store, o, again, now_out);
     if (input_fingerprints(now, o) != fingerprints ||
-        (arrangement && read_arrangement_inputs(store) != arrangement->inputs)) {
+        (arrangement && read_arrangement_inputs(store, now_out) != arrangement->inputs)) {
       changed = true;
       return report;  // the transaction rolls back unwritten
     }

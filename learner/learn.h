@@ -37,6 +37,7 @@
 #include "db/placements.h"
 #include "db/store.h"
 #include "learner/model.h"
+#include "learner/outside.h"
 #include "learner/select.h"
 
 namespace placekb::learner {
@@ -51,6 +52,9 @@ struct LearnOptions {
   bool arrangement = true;     // also fit the arrangement model (learner/arrangement.h)
   bool force = false;          // refit even when the fingerprint is unchanged
   bool replace = false;        // remove the models that no longer qualify (else refuse)
+  // Learn from placements outside their surface's stored extent too (learner/outside.h);
+  // by default they are left out and named in the report.
+  bool include_outside = false;
   // Called after fitting, before the write lock is taken (each attempt): where a test
   // commits from another connection to see that learn fits again.
   std::function<void()> after_fit;
@@ -89,6 +93,11 @@ struct LearnReport {
     int rows = 0;
   };
   std::vector<UnknownSurface> unknown_surfaces;
+  // Placement ends outside their surface's stored extent (left out unless
+  // include_outside); outside_checked is false when no surface is stored, so nothing was
+  // checked.
+  std::vector<OutsidePlacement> outside;
+  bool outside_checked = false;
   int arrangements = -1;  // keys whose arrangement was fitted; -1: not refitted
   int attempts = 1;       // fits: more than 1 when placements changed during a fit
 };

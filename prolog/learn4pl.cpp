@@ -199,9 +199,10 @@ foreign_t pl_placement_relation(term_t a0, int, control_t ctx) {
 
 // placekb_learn(+Options): criterion(silhouette|bic) max_components(N) min_samples(N)
 // seed(S) frame(map|surface) storage_components(N) force(Bool) replace(Bool)
-// report(-learn_report(Refit, Reused, Removed)); the defaults are learner::LearnOptions's.
-// Integers outside their range raise domain_error(between(Lo, Hi), N); models that would
-// be removed without replace(true) raise placekb_error naming them (learner/learn.h).
+// include_outside(Bool) report(-learn_report(Refit, Reused, Removed)); the defaults are
+// learner::LearnOptions's. Integers outside their range raise domain_error(between(Lo, Hi), N);
+// models that would be removed without replace(true) raise placekb_error naming them
+// (learner/learn.h).
 foreign_t pl_placekb_learn(term_t a0, int, control_t ctx) {
   return guarded(ctx, [&]() -> bool {
     enum {
@@ -213,11 +214,12 @@ foreign_t pl_placekb_learn(term_t a0, int, control_t ctx) {
       kStorage,
       kForce,
       kReport,
-      kReplace
+      kReplace,
+      kIncludeOutside
     };
-    static const OptionNames names{"criterion", "max_components", "min_samples",
-                                   "seed",      "frame",          "storage_components",
-                                   "force",     "report",         "replace"};
+    static const OptionNames names{"criterion", "max_components",     "min_samples", "seed",
+                                   "frame",     "storage_components", "force",       "report",
+                                   "replace",   "include_outside"};
     const OptionValues opt = read_options(a0, names);
     // The ranges of `placekb learn` (cli/validators.h).
     auto count = [&](int i, int lo, int hi) {
@@ -241,6 +243,7 @@ foreign_t pl_placekb_learn(term_t a0, int, control_t ctx) {
     if (opt.has(kStorage)) o.storage_components = count(kStorage, 0, kMaxK);
     if (opt.has(kForce)) o.force = get_bool(opt[kForce]);
     if (opt.has(kReplace)) o.replace = get_bool(opt[kReplace]);
+    if (opt.has(kIncludeOutside)) o.include_outside = get_bool(opt[kIncludeOutside]);
     require_writable(*connection());
     // Episodes an older placekb ingested without placements get them first, as
     // `placekb learn` does (learner::learn reads placements only).

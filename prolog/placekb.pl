@@ -141,9 +141,12 @@ Conventions:
     context(placekb:Name/Arity, Message), Name/Arity the predicate called (e.g.
     placekb_ingest/2). print_message/2 prints them as one line (prolog:message//1 below).
   - Options are lists of Name(Value) (or Name = Value), read by the foreign side the
-    way library(option) reads them: the first occurrence of an option wins, options of
-    other names are ignored. An element that is no option raises
-    type_error(option, Element); a partial or cyclic list type_error(list, List).
+    way library(option) reads them: the first occurrence of an option wins. Every option
+    list is checked (SPEC §11): an option the predicate does not take (a misspelt
+    place([...]) for placed([...])) raises domain_error(placekb_option, Option) in the
+    context of the predicate called, with a message that lists the options it takes.
+    An element that is no option raises type_error(option, Element); a partial or
+    cyclic list type_error(list, List).
   - Each Prolog thread reads through its own SQLite connection to the current store,
     opened on first use, so threads query in parallel.
 */
@@ -156,7 +159,12 @@ Conventions:
 %   whose input changed. Options: criterion(silhouette|bic), max_components(N) (1..1000),
 %   min_samples(N) (>= 1), seed(S) (0..2^64-1), frame(map|surface) (storage models are
 %   always learned in the map frame), storage_components(N) (0..1000), force(Bool),
-%   replace(Bool), report(-learn_report(Refit, Reused, Removed)).
+%   replace(Bool), include_outside(Bool), report(-learn_report(Refit, Reused, Removed)).
+%   include_outside(Bool) (default false): placements with an end outside their surface's
+%   stored extent by more than half their footprint's longest side (a unit slip, SPEC
+%   §11) are left out of learning unless include_outside(true), as `placekb learn` leaves
+%   them out unless --include-outside; any other option raises
+%   domain_error(placekb_option, O).
 %
 %   replace(Bool) (default false): models whose type no longer has min_samples usable
 %   placements are removed only with replace(true); without it the call raises
@@ -197,7 +205,10 @@ Conventions:
 %       types the arrangement has no model of get by default.
 %
 %   Placed objects are placed(Type, X, Y) or placed(Type, X, Y, Yaw); a coordinate that
-%   is NaN or infinite raises type_error(number, X).
+%   is NaN or infinite raises type_error(number, X). The yaw matters to the arrangement
+%   model only (it turns a box footprint's keep-out); under model(thesis) it is a no-op:
+%   the thesis's relations use positions (SPEC §5), so placed/4 answers what placed/3
+%   does.
 %
 %   The thesis model's Costmap is costmap(Components, Grid) with
 %   Components = [component(I, W, mean(X,Y), cov(XX,XY,YY), yaw(Mu,Kappa)), ...] (I is
@@ -216,6 +227,7 @@ Conventions:
 %     - resolved(-T): T is unified with the VR type the query used (spoon -> 'SpoonSoup'
 %       on the thesis data), under either model; the Costmap term does not carry it.
 %     - model(thesis|arrangement), ignored(-List) (see above)
+%   Any other option raises domain_error(placekb_option, O).
 %   Errors: existence_error(placekb_type, Type) for an unknown type or one without a
 %   model; type_error(placed, P) / type_error(number, X) / type_error(list, L) for a
 %   malformed placed list; domain_error(placekb_role, R), domain_error(positive_number,
@@ -226,7 +238,8 @@ Conventions:
 %   The surface Type is put on (destination) or kept in (role(storage)), from the
 %   learned model. Type may be an alias (cup). Options kitchen/human/context/table/role
 %   and resolved(-T) (the VR type used, e.g. 'GlassRound' for cup) as for
-%   placement_costmap/3.
+%   placement_costmap/3; any other (placed/1 included) raises
+%   domain_error(placekb_option, O).
 
 %!  costmap_sample(+Costmap, -Pose) is semidet.
 %
@@ -276,7 +289,9 @@ Conventions:
 %
 %   Types (VR types) in the order the key's episodes placed them: by the mean rank of
 %   each type's first placement in each episode. Options kitchen(K), human(H),
-%   context(C), table(T) as for placement_costmap/3. Raises
+%   context(C), table(T) as for placement_costmap/3, and objects(Names): sort those names
+%   (aliases such as bowl) by the rank of the types they stand for instead (names without
+%   a rank last); any other raises domain_error(placekb_option, O). Raises
 %   existence_error(placekb_episodes, Key) for a key without episodes (a CSV import has
 %   no placing order).
 
@@ -322,6 +337,8 @@ Conventions:
 %     - handle(-Handle)
 %       Unify Handle with the store's `placekb_store` blob, for placekb_use/1,
 %       placekb_close/1 and placekb_store_property/2.
+%
+%   Any other option raises domain_error(placekb_option, O).
 %
 %   Errors, each with a message naming File in the context:
 %     - existence_error(placekb_store, File): File does not exist (without create(true)),
@@ -404,7 +421,8 @@ placekb_statistics(Statistic) :-
 %       ontology(FileName, Status, Classes) per ontology file (SPEC §9), Status one of
 %       `added`, `unchanged`, `replaced`.
 %
-%   Failed episodes under keep_going(true) are also printed as warnings.
+%   Any other option raises domain_error(placekb_option, O). Failed episodes under
+%   keep_going(true) are also printed as warnings.
 
 placekb_ingest(PathOrList, Options) :-
     '$placekb_ingest'(PathOrList, Options, Report),   % ingest4pl.cpp
@@ -841,7 +859,8 @@ user:goal_expansion(Conj, Goal) :-
 %   Driver of `placekb query 'GOAL'`: argv ends in DbFile, Goal and MaxSolutions (0 =
 %   all). Prints each solution's bindings as `Var = Value` lines, solutions separated
 %   by blank lines, `true` for a solution without bindings, or `false`; halts with 0
-%   on success, 1 on failure or error.
+%   on success, 1 on failure or error. As the SWI-Prolog top level, it leaves out the
+%   variables a solution leaves unbound and writes `X = Y` for two that share one.
 
 '$placekb_cli_main' :-
     current_prolog_flag(argv, Argv),
@@ -885,10 +904,64 @@ print_solution(Bindings) :-
     nb_setval(placekb_cli_count, N),
     (   N > 1 -> nl ; true ),
     exclude(anonymous, Bindings, Named),
-    (   Named == []
+    solution_lines(Named, Lines),
+    (   Lines == []
     ->  format("true~n")
-    ;   forall(member(Name = Value, Named),
-               format("~w = ~q~n", [Name, Value]))
+    ;   forall(member(Line, Lines), format("~w~n", [Line]))
+    ).
+
+% solution_lines(+Named, -Lines): the answer as the SWI-Prolog top level writes it. A
+% variable left unbound is omitted (`O = _8184` said nothing); names that share one
+% unbound variable are `X = Y` (one line per name after the first); the others
+% `Name = Value`, Value written with the names of the query's variables it contains and
+% `_A`, `_B`, ... for the fresh ones.
+solution_lines(Named, Lines) :-
+    partition(unbound_binding, Named, Unbound, Bound),
+    alias_lines(Unbound, AliasLines, VarNames0),
+    term_variables(Bound, Vs),
+    exclude(named_var(VarNames0), Vs, Fresh),
+    fresh_names(Fresh, 0, FreshNames),
+    append(VarNames0, FreshNames, VarNames),
+    findall(Line,
+            ( member(Name = Value, Bound),
+              format(atom(Line), "~w = ~W",
+                     [Name, Value, [quoted(true), numbervars(true), variable_names(VarNames)]]) ),
+            BoundLines),
+    append(AliasLines, BoundLines, Lines).
+
+% The unbound ones by the variable they share, in query order: `X = Y` for each name
+% after the first of a group; VarNames names each variable by the last name of its group.
+alias_lines([], [], []).
+alias_lines([Name = V|T], Lines, [Last = V|VarNames]) :-
+    partition(binding_of(V), T, Same, Rest),
+    findall(S, member(S = _, Same), Others),
+    aliases_of([Name|Others], Lines0, Last),
+    alias_lines(Rest, Lines1, VarNames),
+    append(Lines0, Lines1, Lines).
+
+unbound_binding(_ = V) :- var(V).
+
+binding_of(V, _ = W) :- W == V.
+
+named_var(VarNames, V) :- member(_ = W, VarNames), W == V, !.
+
+aliases_of([Name], [], Name).
+aliases_of([A, B|T], [Line|Lines], Last) :-
+    format(atom(Line), "~w = ~w", [A, B]),
+    aliases_of([B|T], Lines, Last).
+
+fresh_names([], _, []).
+fresh_names([V|Vs], I, [Name = V|Names]) :-
+    fresh_name(I, Name),
+    I1 is I + 1,
+    fresh_names(Vs, I1, Names).
+
+fresh_name(I, Name) :-
+    L is 0'A + I mod 26,
+    (   I < 26
+    ->  format(atom(Name), "_~c", [L])
+    ;   K is I // 26,
+        format(atom(Name), "_~c~w", [L, K])
     ).
 
 anonymous(Name = _) :- sub_atom(Name, 0, _, _, '_').

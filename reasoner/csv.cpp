@@ -215,6 +215,7 @@ CsvImport import_csv_file(const db::Store& store, const std::string& path,
     out.name = free_name(base, imports);
     if (out.name != base) out.name_taken_by = base;
   }
+  if (options.check) options.check(rows);
   insert_rows(store, rows, out.name);
   scope.commit();
   out.rows = rows.size();

@@ -6,10 +6,12 @@
 // a missing value. Fields may be quoted (RFC 4180, base/csv.h).
 #pragma once
 
+#include <functional>
 #include <iosfwd>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "db/placements.h"
 #include "db/store.h"
@@ -39,6 +41,10 @@ inline constexpr std::string_view kCsvHeader =
 // for rows imported before their surface was known).
 struct CsvImportOptions {
   std::optional<std::string> replace;  // the name of the import to replace
+  // Called with the parsed rows inside the import's transaction, before they are written;
+  // throwing refuses the file. The CLI checks the rows against the stored surfaces here
+  // (learner::refuse_outside): the reasoner layer knows no footprints.
+  std::function<void(const std::vector<db::PlacementRow>&)> check;
 };
 struct CsvImport {
   enum class Status { Added, Unchanged, Replaced };

@@ -306,7 +306,7 @@ TEST_CASE("CSV imports: a unique name each, identical content a no-op, --replace
   CHECK(import_csv_file(s, b).status == CsvImport::Status::Unchanged);
   CHECK(count(s, "SELECT count(*) FROM placements") == 3);
   // --replace NAME: that import's rows, and only those.
-  r = import_csv_file(s, b, {.replace = "p.csv"});
+  r = import_csv_file(s, b, {.replace = "p.csv", .check = {}});
   CHECK(r.status == CsvImport::Status::Replaced);
   CHECK(r.name == "p.csv");
   CHECK(r.replaced_rows == 2);
@@ -317,7 +317,7 @@ TEST_CASE("CSV imports: a unique name each, identical content a no-op, --replace
   CHECK(imports[1].name == "p.csv");
   CHECK(imports[1].rows == 1);
   std::string msg;
-  CHECK(kind_of([&] { import_csv_file(s, a, {.replace = "nope.csv"}); }, msg) ==
+  CHECK(kind_of([&] { import_csv_file(s, a, {.replace = "nope.csv", .check = {}}); }, msg) ==
         Error::Kind::NotFound);
   CHECK_THAT(msg, Catch::Contains("no import named 'nope.csv'") && Catch::Contains("p-2.csv"));
   CHECK(count(s, "SELECT count(*) FROM placements") == 2);
