@@ -1,4 +1,5 @@
 #include <fmt/format.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include "base/error.h"
 #include "base/version.h"
 #include "cli/command.h"
+#include "db/store_file.h"
 
 namespace placekb::cli {
 
@@ -31,6 +33,7 @@ int main(int argc, char** argv) {
   CLI::Option* db_main_opt =
       app.add_option("--db", db_main, "SQLite store (default: $PLACEKB_DB, else ./placekb.db)");
   std::vector<CLI::Option*> db_sub_opts;
+  std::map<CLI::App*, std::pair<CLI::Option*, std::string>> no_store;  // sub -> its --db, why
   auto& specs = cli::registry();
   std::sort(specs.begin(), specs.end(),
             [](const auto& a, const auto& b) { return a.name < b.name; });
@@ -39,7 +42,11 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(spec.name, spec.help);
     // --db is accepted after the subcommand too: `placekb stats --db x.db`.
     db_sub_opts.push_back(
-        sub->add_option("--db", db_sub, "SQLite store (default: $PLACEKB_DB, else ./placekb.db)"));
+        sub->add_option("--db", db_sub,
+                        spec.no_store.empty()
+                            ? "SQLite store (default: $PLACEKB_DB, else ./placekb.db)"
+                            : "Refused: " + spec.name + " uses no store (" + spec.no_store + ")"));
+    if (!spec.no_store.empty()) no_store[sub] = {db_sub_opts.back(), spec.no_store};
     runners[sub] = spec.setup(*sub);
   }
   try {
@@ -47,6 +54,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
+  }
+  // A command that uses no store refuses --db, before or after it, rather than ignore it
+  // ($PLACEKB_DB, set for other commands, is not an error).
+  for (const auto& [sub, why] : no_store) {
+    if (!sub->parsed() || (db_main_opt->count() == 0 && why.first->count() == 0)) continue;
+    fmt::print(stderr, "placekb {}: --db: {} uses no store, so --db would be ignored; {}\n",
+               sub->get_name(), sub->get_name(), why.second);
+    return 2;
   }
   cli::Context ctx;
   bool sub_given = false;
@@ -69,16 +84,24 @@ int main(int argc, char** argv) {
     return 2;
   }
   ctx.stderr_is_tty = isatty(STDERR_FILENO) != 0;
+  // A first write that fails leaves no empty store behind (SPEC section 11); one that
+  // another process has open, or that holds anything, stays (db/store_file.h).
+  struct stat before {};
+  const bool existed = ::stat(ctx.db_path.c_str(), &before) == 0;
+  auto discard = [&](int rc) {
+    if (rc != 0 && !existed) db::discard_if_empty(ctx.db_path);
+    return rc;
+  };
   for (auto& [sub, run] : runners) {
     if (!sub->parsed()) continue;
     try {
-      return cli::run_interruptible(sub->get_name(), run, ctx);
+      return discard(cli::run_interruptible(sub->get_name(), run, ctx));
     } catch (const Error& e) {
       fmt::print(stderr, "placekb {}: {}\n", sub->get_name(), e.what());
-      return e.kind() == Error::Kind::Usage ? 2 : 1;
+      return discard(e.kind() == Error::Kind::Usage ? 2 : 1);
     } catch (const std::exception& e) {
       fmt::print(stderr, "placekb {}: internal error: {}\n", sub->get_name(), e.what());
-      return 1;
+      return discard(1);
     }
   }
   return 2;

@@ -246,6 +246,7 @@ Store Store::open(const std::string& path, const OpenOptions& opts) {
     flags |= SQLITE_OPEN_READWRITE;
     if (opts.create) flags |= SQLITE_OPEN_CREATE;
   }
+  if (!memory) s.hold_ = FileHold::take(path, !opts.read_only && opts.create);
   int rc = sqlite3_open_v2(target.c_str(), &s.db_, flags, nullptr);
   if (rc != SQLITE_OK) {
     std::string msg = s.db_ ? sqlite3_errmsg(s.db_) : sqlite3_errstr(rc);
@@ -297,7 +298,8 @@ Store::~Store() {
 }
 
 Store::Store(Store&& o) noexcept
-    : db_(std::exchange(o.db_, nullptr)),
+    : hold_(std::move(o.hold_)),
+      db_(std::exchange(o.db_, nullptr)),
       path_(std::move(o.path_)),
       read_only_(o.read_only_),
       pool_(std::move(o.pool_)) {}
@@ -305,6 +307,7 @@ Store::Store(Store&& o) noexcept
 Store& Store::operator=(Store&& o) noexcept {
   if (this != &o) {
     close();
+    hold_ = std::move(o.hold_);
     db_ = std::exchange(o.db_, nullptr);
     pool_ = std::move(o.pool_);
     path_ = std::move(o.path_);

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "base/error.h"
+#include "db/store_file.h"
 
 namespace placekb::db {
 
@@ -178,6 +179,7 @@ class Store {
   void migrate(const OpenOptions& opts);
   void check_readable(int version) const;  // throws unless a read-only open can read version
   void close();
+  FileHold hold_;  // declared before db_: released after the connection closes
   sqlite3* db_ = nullptr;
   std::string path_;
   bool read_only_ = false;

@@ -10,19 +10,12 @@
 
 #include "db/poses.h"
 #include "db/store.h"
+#include "tests/test_support.h"
 
 using namespace placekb;
 using namespace placekb::db;
 
 namespace {
-std::string temp_db(const char* tag) {
-  auto p = std::filesystem::temp_directory_path() /
-           fmt::format("placekb_db_test_{}_{}.db", tag, getpid());
-  std::filesystem::remove(p);
-  std::filesystem::remove(p.string() + "-wal");
-  std::filesystem::remove(p.string() + "-shm");
-  return p.string();
-}
 int64_t add_entity(const Store& s) {
   s.exec("INSERT INTO episodes(name, source_files, content_hash) VALUES ('e1', '[]', 'h')");
   auto st = s.prepare("INSERT INTO entities(episode_id, name, class) VALUES (?, 'Cup_1', 'Cup')");
@@ -32,7 +25,8 @@ int64_t add_entity(const Store& s) {
 }  // namespace
 
 TEST_CASE("a new store is migrated to the current version with WAL and foreign keys") {
-  auto path = temp_db("migrate");
+  placekb::test::TempDir dir("db_test_migrate");  // removed with its -wal and -shm
+  auto path = dir.file("s.db");
   {
     auto s = Store::open(path);
     REQUIRE(s.schema_version() == Store::current_schema_version());
@@ -137,7 +131,8 @@ TEST_CASE("pose writer rejects samples that go back in time") {
 }
 
 TEST_CASE("a cached statement is prepared once and reset when its lease ends") {
-  auto path = temp_db("cached");
+  placekb::test::TempDir dir("db_test_cached");  // removed with its -wal and -shm
+  auto path = dir.file("s.db");
   auto s = Store::open(path);
   add_entity(s);
   s.exec("INSERT INTO entities(episode_id, name, class) VALUES (1, 'Cup_2', 'Cup')");
@@ -171,7 +166,8 @@ TEST_CASE("a cached statement is prepared once and reset when its lease ends") {
 }
 
 TEST_CASE("moving a store keeps its cached statements usable") {
-  auto path = temp_db("cached_move");
+  placekb::test::TempDir dir("db_test_cached_move");  // removed with its -wal and -shm
+  auto path = dir.file("s.db");
   auto a = Store::open(path);
   { a.cached("SELECT count(*) FROM episodes")->step(); }
   Store b = std::move(a);
@@ -222,7 +218,8 @@ TEST_CASE("a nested transaction is a savepoint: it rolls back alone or commits w
 }
 
 TEST_CASE("the change stamp moves with this connection's writes and others' commits") {
-  auto path = temp_db("stamp");
+  placekb::test::TempDir dir("db_test_stamp");  // removed with its -wal and -shm
+  auto path = dir.file("s.db");
   auto a = Store::open(path);
   const ChangeStamp s0 = a.change_stamp();
   CHECK(a.change_stamp() == s0);  // nothing happened
@@ -237,7 +234,8 @@ TEST_CASE("the change stamp moves with this connection's writes and others' comm
 }
 
 TEST_CASE("a pose reader sees chunks that another connection commits") {
-  auto path = temp_db("reader_other");
+  placekb::test::TempDir dir("db_test_reader_other");  // removed with its -wal and -shm
+  auto path = dir.file("s.db");
   auto a = Store::open(path);
   const int64_t e = add_entity(a);
   auto write = [&](const Store& s, int from, int to) {
