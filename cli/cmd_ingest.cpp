@@ -84,6 +84,7 @@ const placekb::cli::Registrar reg{
           std::fflush(stdout);
         };
         auto report = placekb::ingest::ingest_paths(store, args->paths, opts);
+        for (const auto& m : report.paired) fmt::print("paired {}\n", m);
         for (const auto& o : report.ontologies) {
           fmt::print("ontology {}: {} classes{}\n", o.name, o.classes,
                      o.status == placekb::db::OntologyStatus::Unchanged  ? " (unchanged)"

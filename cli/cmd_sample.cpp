@@ -40,7 +40,7 @@ const cli::Registrar reg{
     "sample", "Seeded placement poses (x y yaw) for TYPE given placed objects", [](CLI::App& sub) {
       auto o = std::make_shared<Options>();
       sub.add_option("TYPE", o->type, "Object type: a VR type or an alias (spoon)")->required();
-      sub.add_option("--placed", o->placed, "An object already placed, TYPE:X,Y (repeatable)");
+      cli::add_placed_option(sub, o->placed);
       sub.add_option("-n", o->n, "How many poses")
           ->check(cli::int_range<int64_t>(0, cli::kMaxSamplesLimit));
       sub.add_option("--seed", o->seed, "Random seed (same seed, same poses)")

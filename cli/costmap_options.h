@@ -1,5 +1,5 @@
 // Options shared by `placekb costmap`, `locate` and `sample`: the key parts, the role,
-// placed objects given as TYPE:X,Y, and JSON output of a costmap.
+// placed objects given as TYPE:X,Y, and the output of a costmap (JSON and text).
 #pragma once
 
 #include "cli/json.h"
@@ -9,7 +9,9 @@
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
+#include <iterator>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -38,14 +40,18 @@ struct KeyOptions {
   }
 };
 
-inline double parse_coordinate(const std::string& s, const std::string& whole) {
+// One number of TYPE:X,Y[,YAW]; `what` names it in the message ("X", "Y", "YAW").
+inline double parse_coordinate(const std::string& s, const std::string& whole, const char* what) {
   double v = 0;
   const char* b = s.data();
   const char* e = b + s.size();
   auto [p, ec] = std::from_chars(b, e, v);
+  // from_chars reads "inf" and "nan" as numbers: those are not coordinates either.
   if (ec != std::errc() || p != e || s.empty() || !std::isfinite(v))
     throw Error(Error::Kind::Usage,
-                fmt::format("--placed {}: expected TYPE:X,Y with finite numbers X and Y", whole));
+                fmt::format("--placed {}: {} is '{}', expected a finite number{} "
+                            "(TYPE:X,Y[,YAW], metres and radians)",
+                            whole, what, s, std::string_view(what) == "YAW" ? " of radians" : ""));
   return v;
 }
 
@@ -61,14 +67,21 @@ inline learner::PlacedInput parse_placed(const std::string& s) {
     throw Error(Error::Kind::Usage, fmt::format("--placed {}: expected TYPE:X,Y[,YAW]", s));
   std::optional<double> w;
   if (const auto second = xy.find(',', comma + 1); second != std::string::npos) {
-    w = parse_coordinate(xy.substr(second + 1), s);
+    w = parse_coordinate(xy.substr(second + 1), s, "YAW");
     xy = xy.substr(0, second);
   }
-  learner::PlacedInput p{s.substr(0, colon), parse_coordinate(xy.substr(0, comma), s),
-                         parse_coordinate(xy.substr(comma + 1), s), w};
-  if (!std::isfinite(p.x) || !std::isfinite(p.y) || (w && !std::isfinite(*w)))
-    throw Error(Error::Kind::Usage, fmt::format("--placed {}: coordinates must be finite", s));
-  return p;
+  return {s.substr(0, colon), parse_coordinate(xy.substr(0, comma), s, "X"),
+          parse_coordinate(xy.substr(comma + 1), s, "Y"), w};
+}
+
+// --placed TYPE:X,Y[,YAW], repeatable. One value per occurrence, so the option does not
+// swallow the positional TYPE after it (`costmap --placed bowl:-0.75,1.06 spoon`).
+inline void add_placed_option(CLI::App& sub, std::vector<std::string>& placed) {
+  sub.add_option("--placed", placed,
+                 "An object already placed, TYPE:X,Y[,YAW] (repeatable; X, Y in metres, YAW in "
+                 "radians, used by the arrangement model; the thesis model ignores it)")
+      ->allow_extra_args(false)
+      ->type_name("TYPE:X,Y[,YAW]");
 }
 
 inline std::vector<learner::PlacedInput> parse_placed(const std::vector<std::string>& v) {
@@ -193,6 +206,58 @@ inline std::string json_answer(const learner::PlacementAnswer& a, const learner:
     out += "]}";
   }
   return out + "}";
+}
+
+// The answer as `placekb costmap` prints it (and `placekb demo` shows it): the model, the
+// resolved type, the rule, the placed and ignored objects, then the components as a table.
+inline std::string answer_text(const learner::PlacementAnswer& a) {
+  std::string out;
+  auto put = std::back_inserter(out);
+  const bool arr = a.model == learner::AnsweringModel::Arrangement;
+  fmt::format_to(put, "{} ({}{}) on {}  [{}/{}/{}/{}]\n", a.type, learner::role_name(a.role),
+                 arr ? ", arrangement model" : "", a.surface.value_or("?"), a.key.kitchen,
+                 a.key.human, a.key.context, a.key.table);
+  fmt::format_to(put, "type: {}\n", cli::resolution_text(a.resolution));
+  fmt::format_to(put, "rule: {}{}\n", a.rule, a.anchor.empty() ? "" : " via " + a.anchor);
+  for (const auto& p : a.placed) {
+    if (!arr)
+      fmt::format_to(put, "placed: {} at ({}, {}) covers component {}\n", p.type, p.x, p.y,
+                     p.covers);
+    else if (p.covers >= 0)
+      fmt::format_to(put, "placed: {} at ({}, {}) at seat {}\n", p.type, p.x, p.y, p.covers);
+    else
+      fmt::format_to(put, "placed: {} at ({}, {}) on the table\n", p.type, p.x, p.y);
+  }
+  for (const auto& k : a.keepout)
+    fmt::format_to(put, "keep-out: {} at ({}, {}{})\n", k.type, k.x, k.y,
+                   k.yaw ? fmt::format(", yaw {}", *k.yaw) : "");
+  if (arr) {
+    for (const auto& p : a.ignored)
+      fmt::format_to(put, "ignored: {} at ({}, {}) (no seat explains it)\n", p.type, p.x, p.y);
+  } else {
+    std::set<std::string> names;  // the thesis model ignores names without a model
+    for (const auto& p : a.ignored) names.insert(p.type);
+    for (const auto& n : names) fmt::format_to(put, "ignored: {} (no model)\n", n);
+  }
+  if (a.components.empty()) {
+    fmt::format_to(put, "empty costmap: no {} is left\n", arr ? "seat" : "component");
+    return out;
+  }
+  fmt::format_to(put, "{:>5} {}{:>7} {:>9} {:>9} {:>10} {:>10} {:>10} {:>7} {:>8}\n", "index",
+                 arr ? fmt::format("{:>5} ", "seat") : "", "weight", "mean_x", "mean_y", "cov_xx",
+                 "cov_xy", "cov_yy", "yaw_mu", "kappa");
+  for (size_t i = 0; i < a.components.size(); ++i) {
+    const auto& c = a.components[i];
+    std::string seat;
+    if (arr)
+      seat = fmt::format("{:>5} ",
+                         a.seat_of[i] < 0 ? std::string("table") : std::to_string(a.seat_of[i]));
+    fmt::format_to(
+        put, "{:>5} {}{:>7.4f} {:>9.4f} {:>9.4f} {:>10.3e} {:>10.3e} {:>10.3e} {:>7.3f} {:>8.2f}\n",
+        c.index, seat, c.weight, c.mean.x(), c.mean.y(), c.cov(0, 0), c.cov(0, 1), c.cov(1, 1),
+        c.yaw_mu, c.yaw_kappa);
+  }
+  return out;
 }
 
 }  // namespace placekb::cli

@@ -20,9 +20,10 @@ db::Store open_store(const std::string& path, Access access) {
       throw;
     }
     // A missing store: say which commands make one (a mistyped --db lands here).
-    throw Error(e.kind(), fmt::format("{} (ingest, import-csv, surface set and alias add create "
-                                      "a store; check --db and $PLACEKB_DB)",
-                                      e.what()));
+    throw Error(e.kind(),
+                fmt::format("{} (ingest, import-csv, surface set, footprint set|import and "
+                            "alias add create a store; check --db and $PLACEKB_DB)",
+                            e.what()));
   }
 }
 

@@ -5,7 +5,7 @@
 // `surface list`.
 //
 // PLACEKB_CLI overrides the program (default: BUILD/placekb), to run these against
-// another build.
+// another build (tests/cli_support.h).
 #include <fmt/format.h>
 #include <sys/wait.h>
 
@@ -16,6 +16,7 @@
 #include "db/placements.h"
 #include "db/store.h"
 #include "learner/model.h"
+#include "tests/cli_support.h"
 #include "tests/test_support.h"
 
 using namespace placekb;
@@ -23,43 +24,6 @@ using namespace placekb::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string exe() {
-  const char* e = std::getenv("PLACEKB_CLI");
-  return e && *e ? e : std::string(PLACEKB_BUILD_DIR) + "/placekb";
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_file(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p) << text;
-}
-
-struct Run {
-  int rc = -1;
-  std::string out, err;
-  std::string all() const { return out + err; }
-};
-
-// Runs `env placekb args` (args and env already shell-quoted) in dir.
-Run cli(const TempDir& dir, const std::string& args, const std::string& env = "") {
-  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
-  const std::string cmd = fmt::format("cd '{}' && env -u PLACEKB_DB {} '{}' {} >'{}' 2>'{}'",
-                                      dir.path().string(), env, exe(), args, out, err);
-  const int st = std::system(cmd.c_str());
-  Run r;
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  UNSCOPED_INFO("$ placekb " << args << "\n" << r.out << r.err << "(exit " << r.rc << ")");
-  return r;
-}
 
 int64_t count(const std::string& db, const std::string& sql) {
   db::OpenOptions oo;
@@ -294,6 +258,76 @@ TEST_CASE("remove deletes an episode or an import on purpose and says what", "[c
   CHECK(cli(dir, "--db s.db remove").rc == 2);
 }
 
+// Issue 22 item 8: `remove --episode rob-muesli_1 nope` listed the stored episodes without
+// rob-muesli_1 (the list was read after it was deleted, before the rollback) and cut the
+// list at five. Now an unknown name removes nothing, the message says so and lists every
+// stored name; a command whose names are all stored reports each removal.
+TEST_CASE("remove with an unknown name removes nothing and lists every stored name", "[cli]") {
+  TempDir dir("cli_remove_unknown");
+  const std::string ep = std::string(PLACEKB_SOURCE_DIR) + "/examples/episodes";
+  write_file(dir.path() / "p.csv", kHeader + "\n" + rows("Cup", 12, 0, 0));
+  write_file(dir.path() / "q.csv", kHeader + "\n" + rows("Bowl", 12, 0, 0));
+  REQUIRE(cli(dir, fmt::format("--db s.db ingest '{}'", ep)).rc == 0);
+  REQUIRE(cli(dir, "--db s.db import-csv p.csv").rc == 0);
+  REQUIRE(cli(dir, "--db s.db import-csv q.csv").rc == 0);
+  const std::string episodes = "SELECT count(*) FROM episodes";
+  const std::string placements = "SELECT count(*) FROM placements";
+  REQUIRE(count(dir.file("s.db"), episodes) == 3);
+  const int64_t all = count(dir.file("s.db"), placements);
+
+  auto r = cli(dir, "--db s.db remove --episode breakfast_1 --episode nope");
+  CHECK(r.rc == 1);
+  CHECK(r.out.empty());
+  CHECK_THAT(r.err,
+             Catch::Contains("nothing was removed") && Catch::Contains("no episode named 'nope'") &&
+                 Catch::Contains("the stored episodes: breakfast_1, breakfast_2, breakfast_3"));
+  CHECK(count(dir.file("s.db"), episodes) == 3);
+  CHECK(count(dir.file("s.db"), placements) == all);
+
+  // Imports alike, and both kinds of unknown name in one message.
+  r = cli(dir, "--db s.db remove --import p.csv --import nope.csv --episode gone");
+  CHECK(r.rc == 1);
+  CHECK_THAT(r.err, Catch::Contains("nothing was removed") &&
+                        Catch::Contains("no episode named 'gone'") &&
+                        Catch::Contains("no import named 'nope.csv'") &&
+                        Catch::Contains("p.csv (12 placements), q.csv (12 placements)"));
+  CHECK(count(dir.file("s.db"), placements) == all);
+
+  // All names stored: each removal reported, a name given twice removed once.
+  r = cli(dir, "--db s.db remove --episode breakfast_1 --episode breakfast_1 --import q.csv");
+  CHECK(r.rc == 0);
+  CHECK_THAT(r.out, Catch::Contains("removed episode breakfast_1:") &&
+                        Catch::Contains("removed import q.csv: 12 placements"));
+  CHECK(r.out.find("removed episode breakfast_1:") == r.out.rfind("removed episode breakfast_1:"));
+  CHECK(count(dir.file("s.db"), episodes) == 2);
+}
+
+// Issue 22 item 7: `alias add mug NoSuchType` succeeded silently; only a later `costmap
+// mug` failed. It still succeeds (the type may be learned later) but warns, naming the
+// commands that list the known types; an alias to a stored type does not warn.
+TEST_CASE("alias add to a type no store row has warns and says how to list the types", "[cli]") {
+  TempDir dir("cli_alias_unknown");
+  write_file(dir.path() / "p.csv", kHeader + "\n" + rows("Cup", 3, 0, 0));
+  REQUIRE(cli(dir, "--db s.db import-csv p.csv").rc == 0);
+  auto r = cli(dir, "--db s.db alias add mug NoSuchType");
+  CHECK(r.rc == 0);
+  CHECK(r.out == "mug -> NoSuchType\n");
+  CHECK_THAT(r.err, Catch::Contains("warning") && Catch::Contains("'NoSuchType'") &&
+                        Catch::Contains("learned later") &&
+                        Catch::Contains("`placekb placements`") &&
+                        Catch::Contains("`placekb stats`") && Catch::Contains("here: Cup"));
+  CHECK(count(dir.file("s.db"),
+              "SELECT count(*) FROM type_aliases WHERE alias = 'mug' AND type = 'NoSuchType'") ==
+        1);
+  r = cli(dir, "--db s.db alias add mug Cup");
+  CHECK(r.rc == 0);
+  CHECK(r.err.empty());
+  // A new store has no types at all: the alias is made, and the warning says so.
+  r = cli(dir, "--db new.db alias add mug Cup");
+  CHECK(r.rc == 0);
+  CHECK_THAT(r.err, Catch::Contains("warning") && Catch::Contains("none stored yet"));
+}
+
 TEST_CASE("numeric options: readable ranges, no wrap-around, no internal errors", "[cli]") {
   TempDir dir("cli_ranges");
   write_file(dir.path() / "p.csv", kHeader + "\n" + rows("Cup", 12, 0, 0));
@@ -313,7 +347,8 @@ TEST_CASE("numeric options: readable ranges, no wrap-around, no internal errors"
       {"costmap Cup --resolution 0", "--resolution: 0 is not a finite number > 0"},
       {"costmap Cup --resolution nan", "--resolution: nan is not a finite number > 0"},
       {"costmap Cup --samples -2", "--samples: -2 is not an integer in 0..100000"},
-      {"costmap Cup --placed Cup:nan,1", "expected TYPE:X,Y with finite numbers"},
+      {"costmap Cup --placed Cup:nan,1", "X is 'nan', expected a finite number"},
+      {"costmap Cup --placed Cup:0,1,inf", "YAW is 'inf', expected a finite number"},
       {"surface set K T --x 0 --y 0 --sx -1 --sy 1", "--sx: -1 is not a finite number > 0"},
       {"surface set K T --x inf --y 0 --sx 1 --sy 1", "--x: inf is not a finite number"},
       {"evaluate --runs -1", "--runs: -1 is not an integer in 0..1000000"},
