@@ -16,6 +16,7 @@
 
 #include "base/dynlib.h"
 #include "base/error.h"
+#include "db/experiment.h"
 
 namespace placekb::ingest {
 namespace {
@@ -50,6 +51,9 @@ const RaptorApi& raptor() {
 constexpr std::string_view kRdf = "http://www.w3.org/1999/02/22-rdf-syntax-ns#";
 constexpr std::string_view kRdfs = "http://www.w3.org/2000/01/rdf-schema#";
 constexpr std::string_view kOwl = "http://www.w3.org/2002/07/owl#";
+// USemLog's individuals (SPEC §12). Their ids are random (2Spo7VY_TUqrog7CO9eaYg), so
+// unlike the 2016 logs' Cup_80jZ they say nothing of the class.
+constexpr std::string_view kAmevaLog = "http://knowrob.org/kb/ameva_log.owl#";
 
 bool starts_with(std::string_view s, std::string_view p) {
   return s.substr(0, p.size()) == p;
@@ -64,12 +68,14 @@ std::string_view local_name(std::string_view iri) {
 }
 
 bool is_event_type(std::string_view t) {
+  // USemLog's event classes (SPEC §12) end in Situation or Something too, except
+  // ContainerManipulation.
   static const std::unordered_set<std::string_view> known = {
-      "UnrealExperiment",     "GraspingSomething", "PlacingSomething", "TouchingSituation",
-      "SupportedBySituation", "ContactSituation",  "KitchenEpisode",   "ParticleTranslation",
-      "PouringSomething",     "SlicingSomething",  "FlippingSomething"};
-  return known.count(t) || ends_with(t, "Situation") || ends_with(t, "Something") ||
-         starts_with(t, "Opening") || starts_with(t, "Closing");
+      "GraspingSomething", "PlacingSomething",  "TouchingSituation",    "SupportedBySituation",
+      "ContactSituation",  "KitchenEpisode",    "ParticleTranslation",  "PouringSomething",
+      "SlicingSomething",  "FlippingSomething", "ContainerManipulation"};
+  return db::is_experiment_class(t) || known.count(t) || ends_with(t, "Situation") ||
+         ends_with(t, "Something") || starts_with(t, "Opening") || starts_with(t, "Closing");
 }
 
 struct Time {
@@ -325,13 +331,15 @@ OwlDocument parse_owl(const std::string& path, std::string_view bytes, const std
 
   OwlDocument doc;
   // An experiment individual makes an episode; without one, declared classes make an
-  // ontology (SPEC §1.2). A class declaration of UnrealExperiment is not an individual.
+  // ontology (SPEC §1.2); an episode's own class declarations (USemLog declares its event
+  // classes) leave it an episode. A class declaration of an experiment class is not an
+  // individual.
   bool has_experiment = false, declares_classes = false;
   for (const Subject& s : c.subjects) {
     declares_classes = declares_classes || s.is_class;
     if (s.schema || s.is_class) continue;
     for (const auto& t : s.types)
-      has_experiment = has_experiment || local_name(t) == "UnrealExperiment";
+      has_experiment = has_experiment || db::is_experiment_class(local_name(t));
   }
   doc.has_experiment = has_experiment;
   if (!has_experiment && declares_classes) {
@@ -356,7 +364,8 @@ OwlDocument parse_owl(const std::string& path, std::string_view bytes, const std
   auto is_time = [](const Subject& s) {
     if (starts_with(local_name(s.iri), "timepoint_")) return true;
     for (const auto& t : s.types) {
-      if (local_name(t) == "TimePoint") return true;
+      // knowrob:TimePoint in the 2016 logs, knowrob:Timepoint in USemLog's.
+      if (local_name(t) == "TimePoint" || local_name(t) == "Timepoint") return true;
     }
     return false;
   };
@@ -418,11 +427,11 @@ OwlDocument parse_owl(const std::string& path, std::string_view bytes, const std
                                     ev.name, ev.start, ev.end));
     }
     ev.task_context = s.task_context;
-    if (tl == "UnrealExperiment") {
+    if (db::is_experiment_class(tl)) {
       if (experiment) {
-        fail(s.line, fmt::format("a second knowrob:UnrealExperiment '{}' (the first is '{}'; "
-                                 "expected one per file)",
-                                 ev.name, local_name(experiment->iri)));
+        fail(s.line, fmt::format("a second experiment individual '{}' of knowrob:{} (the first "
+                                 "is '{}'; expected one per file)",
+                                 ev.name, tl, local_name(experiment->iri)));
       }
       experiment = &s;
       if (s.experiment && !s.experiment->empty()) ep.name = *s.experiment;
@@ -454,7 +463,13 @@ OwlDocument parse_owl(const std::string& path, std::string_view bytes, const std
       if (en == entity_of.end()) {
         Entity ne;
         ne.name = claim(p.iri, p.line);
-        ne.cls = class_from_id(ne.name);
+        if (starts_with(p.iri, kAmevaLog)) {
+          // Untyped, as an individual without rdf:type (above): its semantic map types it.
+          ne.cls = "Thing";
+          ne.class_iri = std::string(kOwl) + "Thing";
+        } else {
+          ne.cls = class_from_id(ne.name);
+        }
         ne.kind = "other";
         en = entity_of.emplace(p.iri, ep.entities.size()).first;
         ep.entities.push_back(std::move(ne));
@@ -478,7 +493,7 @@ Episode parse_event_owl(const std::string& path, std::string_view bytes, const s
   if (!d.episode) {
     throw Error(Error::Kind::InvalidInput,
                 fmt::format("{}: an ontology, not an event log (it declares classes and has no "
-                            "knowrob:UnrealExperiment)",
+                            "individual of an experiment class such as knowrob:UnrealExperiment)",
                             path));
   }
   return std::move(*d.episode);

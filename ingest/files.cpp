@@ -42,6 +42,10 @@ Classified classify(const fs::path& p) {
   if (ends_with(stem, "_EventData") && stem.size() > 10) {
     return {Role::Event, stem.substr(0, stem.size() - 10), fmt};
   }
+  // USemLog's event data (SPEC §12); its JSON counterpart is no event log of ours.
+  if (ext == ".owl" && ends_with(stem, "_ED") && stem.size() > 3) {
+    return {Role::Event, stem.substr(0, stem.size() - 3), fmt};
+  }
   if (ext == ".json" && starts_with(stem, "RawData_") && stem.size() > 8) {
     return {Role::Raw, stem.substr(8), fmt};
   }

@@ -1,7 +1,8 @@
 // Finding RobCoG files and grouping them into episodes (SPEC §1).
 //
-// Naming forms: EventData_<id>.{json,owl} with RawData_<id>.json, and the 2016 form
-// <id>_EventData.{owl,json} with <id>_RawData.json. Any other *.json is a candidate
+// Naming forms: EventData_<id>.{json,owl} with RawData_<id>.json, the 2016 form
+// <id>_EventData.{owl,json} with <id>_RawData.json, and USemLog's <id>_ED.owl (SPEC §12;
+// its world state pairs in a later slice). Any other *.json is a candidate
 // "lone" event log whose content decides (it must say "format": "robcog-events/1"); its
 // id is the file's stem. Files pair by (directory, id): a RawData pairs with the event
 // log of the same id in the same directory.

@@ -74,8 +74,9 @@ Parsed parse_candidate(const Candidate& c, const Options& opts) {
     if (c.format == LogFormat::Owl && !doc.has_experiment) {
       throw Error(Error::Kind::InvalidInput,
                   fmt::format("{}: no experiment individual (a file named like an event log needs "
-                              "an individual of knowrob:UnrealExperiment; an ontology is named "
-                              "otherwise, e.g. {}.owl)",
+                              "an individual of knowrob:UnrealExperiment, knowrob:AmevaExperiment "
+                              "or another *Experiment class; an ontology is named otherwise, "
+                              "e.g. {}.owl)",
                               c.event_path, c.id));
     }
     if (doc.ontology) {
@@ -478,7 +479,8 @@ Report ingest_paths(const db::Store& store, const std::vector<std::string>& path
       why = " (the directory is empty)";
     } else {
       why =
-          " (expected EventData_<id>.json or .owl, <id>_EventData.owl, or a JSON file with "
+          " (expected EventData_<id>.json or .owl, <id>_EventData.owl, <id>_ED.owl, or a JSON "
+          "file with "
           "\"format\": \"robcog-events/1\")";
       if (f.csv) {
         why +=

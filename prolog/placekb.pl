@@ -615,7 +615,9 @@ time_value(T, V, Which) :-
 interval(I, Interval) :-
     var(I), !,
     (   u_occurs(_, I, S, E)
-    ;   event_type(I, 'UnrealExperiment'),
+    ;   % The experiments: the events u_occurs leaves out (db/experiment.h says which).
+        event_type(I, _),
+        \+ u_occurs(_, I, _, _),
         ep_start_end_time(I, S, E)
     ),
     Interval = [S, E].

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "base/error.h"
+#include "db/experiment.h"
 
 namespace placekb::reasoner {
 
@@ -79,7 +80,7 @@ struct Builder {
     const std::string ev = fmt::format("e{}", a), ep = fmt::format("p{}", a);
     from += fmt::format("{}events {} JOIN episodes {} ON {}.id = {}.episode_id",
                         from.empty() ? "" : " JOIN ", ev, ep, ep, ev);
-    where.add(fmt::format("{}.type <> ?", ev), std::string("UnrealExperiment"));
+    where.add(fmt::format("{}.type NOT GLOB ?", ev), std::string(db::kExperimentGlob));
     const JoinTerm& e = g.args[0];
     if (e.var >= 0) {
       auto it = episode_id.find(e.var);

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <utility>
 
+#include "db/experiment.h"
+
 namespace placekb::reasoner {
 
 std::string local_type_name(std::string_view type) {
@@ -65,9 +67,9 @@ void Cursor::Where::add_type(std::string_view iri_col, std::string_view local_co
 
 void Cursor::Where::add_episode(std::string_view ep_col, const std::string& name) {
   add(fmt::format("{} IN (SELECT id FROM episodes WHERE name = ? UNION ALL"
-                  " SELECT episode_id FROM events WHERE name = ? AND type = 'UnrealExperiment')",
+                  " SELECT episode_id FROM events WHERE name = ? AND type GLOB ?)",
                   ep_col),
-      {name, name});
+      {name, name, std::string(db::kExperimentGlob)});
 }
 
 Cursor::Cursor(Session& s, const std::string& sql, const std::vector<Value>& values)
@@ -121,7 +123,7 @@ Cursor::Where event_where(const EventFilter& f) {
   if (f.end) w.add("ev.end_time = ?", *f.end);
   if (f.from) w.add("(ev.end_time IS NULL OR ev.end_time >= ?)", *f.from);
   if (f.to) w.add("ev.start_time <= ?", *f.to);
-  if (!f.include_experiment) w.add("ev.type <> ?", std::string("UnrealExperiment"));
+  if (!f.include_experiment) w.add("ev.type NOT GLOB ?", std::string(db::kExperimentGlob));
   if (f.with_task_context) w.sql += " AND ev.task_context IS NOT NULL";
   if (f.task_context) w.add("ev.task_context = ?", *f.task_context);
   return w;

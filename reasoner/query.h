@@ -96,7 +96,8 @@ class Cursor {
     // " AND the type in (iri_col, local_col) is t or a subclass of it" (TypeRef).
     void add_type(std::string_view iri_col, std::string_view local_col, const TypeRef& t);
     // " AND the episode ep_col (an episodes.id) is named name": the episode's name (u_0)
-    // or the local name of its experiment individual (UnrealExperiment_xRyo).
+    // or the local name of its experiment individual (UnrealExperiment_xRyo; any class
+    // db::is_experiment_class names).
     void add_episode(std::string_view ep_col, const std::string& name);
   };
 
@@ -136,9 +137,10 @@ struct EventFilter {
   std::optional<double> start{}, end{};  // exact times
   // Only events overlapping [from, to] (closed; a NULL end is open-ended).
   std::optional<double> from{}, to{};
-  // RobCoG OWL logs type the episode itself knowrob:UnrealExperiment, and ingest may
-  // store that individual as an event; it is the episode, not an event in it, so it
-  // is left out unless asked for (knowrob_robcog's u_occurs lists subActions only).
+  // RobCoG OWL logs type the episode itself (knowrob:UnrealExperiment, USemLog's
+  // knowrob:AmevaExperiment: db/experiment.h), and ingest stores that individual as an
+  // event; it is the episode, not an event in it, so it is left out unless asked for
+  // (knowrob_robcog's u_occurs lists subActions only).
   bool include_experiment = false;
   bool with_task_context = false;  // only events that have one (u_task_context/2)
   std::optional<std::string> task_context{};
