@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/vfs.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -92,10 +93,23 @@ std::optional<std::pair<dev_t, ino_t>> file_id(const std::string& path) {
   return std::make_pair(st.st_dev, st.st_ino);
 }
 
+// On NFS, Linux emulates flock with a whole-file fcntl lock, which would conflict with
+// SQLite's own byte-range locks of other processes: there the store is neither held nor
+// ever removed (an empty store may stay behind a failed first write; SQLite's own advice
+// is not to share a store over NFS anyway).
+bool on_nfs(const std::string& path) {
+  struct statfs fs {};
+  constexpr decltype(fs.f_type) kNfsMagic = 0x6969;
+  const std::string dir =
+      path.find('/') == std::string::npos ? std::string(".") : path.substr(0, path.rfind('/') + 1);
+  return ::statfs(dir.c_str(), &fs) == 0 && fs.f_type == kNfsMagic;
+}
+
 }  // namespace
 
 FileHold FileHold::take(const std::string& path, bool create) {
   FileHold h;
+  if (on_nfs(path)) return h;
   for (int attempt = 0; attempt < 16; ++attempt) {
     {
       std::lock_guard lock(held_mu);
@@ -156,6 +170,7 @@ FileHold& FileHold::operator=(FileHold&& o) noexcept {
 }
 
 bool discard_if_empty(const std::string& path) {
+  if (on_nfs(path)) return false;
   std::lock_guard lock(held_mu);
   if (auto id = file_id(path); !id || held().count(*id)) return false;  // open here
   int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
