@@ -159,6 +159,7 @@ std::optional<std::string> namespace_of(const Store& store, std::string_view pre
       {"knowrob_sim", "http://knowrob.org/kb/knowrob_sim.owl#"},
       {"knowrob_u", "http://knowrob.org/kb/knowrob_u.owl#"},
       {"log", "http://knowrob.org/kb/unreal_log.owl#"},
+      {"ameva_log", "http://knowrob.org/kb/ameva_log.owl#"},  // USemLog's (SPEC §12)
       {"u_map", "http://knowrob.org/kb/u_map.owl#"},
   };
   auto it = known.find(prefix);

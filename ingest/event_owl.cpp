@@ -358,6 +358,11 @@ OwlDocument parse_owl(const std::string& path, std::string_view bytes, const std
   doc.episode.emplace();
   Episode& ep = *doc.episode;
   ep.prefixes = std::move(c.prefixes);
+  // USemLog binds log: to its ameva_log namespace; SPEC §12 keeps log: the 2016 logs'
+  // (whichever file came first) and calls this one ameva_log:.
+  for (auto& [prefix, iri] : ep.prefixes) {
+    if (iri == kAmevaLog) prefix = "ameva_log";
+  }
   ep.triples = std::move(c.triples);
   ep.id = id;
   ep.name = id;

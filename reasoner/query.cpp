@@ -26,6 +26,17 @@ std::string local_type_name(std::string_view type) {
   return std::string(type);
 }
 
+std::string knowrob_twin(std::string_view iri) {
+  static constexpr std::string_view kKnowrob = "http://knowrob.org/kb/knowrob.owl#";
+  static constexpr std::string_view kKnowrobSim = "http://knowrob.org/kb/knowrob_sim.owl#";
+  for (auto [from, to] : {std::pair{kKnowrob, kKnowrobSim}, std::pair{kKnowrobSim, kKnowrob}}) {
+    if (iri.substr(0, from.size()) == from) {
+      return std::string(to) + std::string(iri.substr(from.size()));
+    }
+  }
+  return std::string(iri);
+}
+
 TypeRef::TypeRef(std::string_view text) : local(local_type_name(text)) {
   if (text.find("://") != std::string_view::npos) iri.assign(text);
 }
@@ -50,11 +61,15 @@ void Cursor::Where::add_type(std::string_view iri_col, std::string_view local_co
   // the two OR terms are each an index lookup (MULTI-INDEX OR on the IRI and class
   // indexes).
   if (!t.iri.empty()) {
-    add(fmt::format("({0} IN (SELECT ? UNION ALL SELECT sub FROM class_closure WHERE super = ?)"
+    // The class and its twin (knowrob_twin; the same IRI twice when it has none).
+    const std::string twin = knowrob_twin(t.iri);
+    add(fmt::format("({0} IN (SELECT ? UNION ALL SELECT ? UNION ALL"
+                    " SELECT sub FROM class_closure WHERE super IN (?, ?))"
                     " OR ({0} IS NULL AND {1} IN"
-                    " (SELECT ? UNION ALL SELECT sub_local FROM class_closure WHERE super = ?)))",
+                    " (SELECT ? UNION ALL SELECT sub_local FROM class_closure"
+                    " WHERE super IN (?, ?))))",
                     iri_col, local_col),
-        {t.iri, t.iri, t.local, t.iri});
+        {t.iri, twin, t.iri, twin, t.local, t.iri, twin});
   } else {
     add(fmt::format("({1} = ?"
                     " OR {0} IN (SELECT sub FROM class_closure WHERE super_local = ?)"
@@ -374,7 +389,7 @@ Cursor::Where triple_where(const TripleFilter& f) {
         {*f.graph, *f.graph});
   }
   if (f.s) w.add("t.s = ?", *f.s);
-  if (f.p) w.add("t.p = ?", *f.p);
+  if (f.p) w.add("t.p IN (?, ?)", {*f.p, knowrob_twin(*f.p)});
   if (f.o) {
     w.add("t.o = ?", *f.o);
     w.sql += f.o_is_resource ? " AND t.o_type IS NULL" : " AND t.o_type IS NOT NULL";

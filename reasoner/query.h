@@ -35,10 +35,17 @@ namespace placekb::reasoner {
 // without a fragment): what events.type and entities.class hold.
 std::string local_type_name(std::string_view type);
 
+// The one other IRI that names the same class or property, or iri itself: the 2016 logs
+// put their event classes and properties in knowrob_sim:, USemLog's (SPEC §12) in
+// knowrob:, and a query naming either matches both (knowrob:TouchingSituation ~
+// knowrob_sim:TouchingSituation, knowrob:inContact ~ knowrob_sim:inContact).
+std::string knowrob_twin(std::string_view iri);
+
 // A bound type argument (SPEC §9). With an IRI (a prefixed name expanded by the caller,
 // or a full IRI) it matches exactly that class, and with only a local name (a plain atom)
 // every class of that local name; either way also every class below it in the stored
-// ontologies (class_closure), as rdfs_individual_of/2 does. Namespace-less stored types
+// ontologies (class_closure), as rdfs_individual_of/2 does. An IRI matches its
+// knowrob_twin too. Namespace-less stored types
 // (JSON, CSV) match by local name whatever the IRI's namespace, and count as every
 // ontology class of their local name (SPEC §1.2).
 struct TypeRef {
@@ -268,7 +275,8 @@ struct TripleFilter {
   bool o_is_resource = false;  // o names an IRI or blank node (not a literal's text)
 };
 
-// placekb_rdf/3: the stored triples of the ingested OWL files. Without a graph the
+// placekb_rdf/3: the stored triples of the ingested OWL files; a property p matches its
+// knowrob_twin too (and the answer's p() is the stored one). Without a graph the
 // answers are distinct over (s, p, o) (a triple in several files is one answer, as in
 // rdf_has/3); graph() is then empty.
 class TripleCursor : public Cursor {

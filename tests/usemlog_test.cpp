@@ -191,6 +191,19 @@ TEST_CASE("a USemLog event log (_ED.owl) is an episode: events, times, contacts,
     CHECK(one.name() == kId);
   }
 
+  {  // SPEC §12: the 2016 logs' knowrob_sim: event classes name USemLog's knowrob: ones.
+    reasoner::EventFilter f;
+    f.type = reasoner::TypeRef::of("http://knowrob.org/kb/knowrob_sim.owl#TouchingSituation",
+                                   "TouchingSituation");
+    int64_t n = 0;
+    for (reasoner::EventCursor ev(session, f); ev.next();) ++n;
+    CHECK(n == want.types.at("TouchingSituation"));
+    f.type = reasoner::TypeRef::of("http://knowrob.org/kb/knowrob_u.owl#TouchingSituation",
+                                   "TouchingSituation");
+    reasoner::EventCursor none(session, f);
+    CHECK_FALSE(none.next());
+  }
+
   std::set<std::tuple<std::string, std::string, std::string>> contacts, supports;
   for (reasoner::ContactCursor c(session); c.next();)
     contacts.insert({std::string(c.event()), std::string(c.a()), std::string(c.b())});

@@ -9,6 +9,7 @@
 :- use_module(placekb_test_util).
 
 :- rdf_register_prefix(knowrob, 'http://knowrob.org/kb/knowrob.owl#').
+:- rdf_register_prefix(knowrob_sim, 'http://knowrob.org/kb/knowrob_sim.owl#').
 
 episode_file('usemlog/1d08d2a80-b711-11eb-aa6a-eba4eb72d71d_ED.owl').
 
@@ -118,4 +119,58 @@ test(task_as_triple, [true(Got == Expected)]) :-
     Expected = [_],
     findall(S-O, placekb_rdf(S, knowrob:performedTask, O), Got).
 
+% Its individuals are ameva_log:; log: stays the 2016 logs' namespace although the file
+% binds log: to ameva_log (SPEC §12).
+test(ameva_log_prefix) :-
+    rdf_experiment(X), local(X, Exp),
+    assertion(placekb_rdf(ameva_log:Exp, knowrob:performedTask, ameva_log:'StackCupsInIAI')),
+    assertion(\+ placekb_rdf(_, knowrob:performedTask, log:'StackCupsInIAI')).
+
 :- end_tests(usemlog).
+
+% SPEC §12: the 2016 logs' knowrob_sim: event classes and properties and USemLog's
+% knowrob: ones match each other, in either spelling; other namespaces do not.
+setup_both :-
+    episode_file(F),
+    shared_file_or_skip(F, Owl),
+    shared_file_or_skip('robcog/u_0_EventData.owl', U0),
+    temp_store(Db),
+    nb_setval(usemlog_test_db, Db),
+    placekb_open(Db, [create(true)]),
+    placekb_ingest(Owl, []),
+    placekb_ingest(U0, []),
+    rdf_load(Owl, [graph(usemlog), format(xml), silent(true)]),
+    rdf_load(U0, [graph(u_0), format(xml), silent(true)]).
+
+cleanup_both :-
+    placekb_close,
+    rdf_unload_graph(usemlog),
+    rdf_unload_graph(u_0),
+    nb_getval(usemlog_test_db, Db),
+    remove_store(Db).
+
+:- begin_tests(usemlog_and_2016, [setup(setup_both), cleanup(cleanup_both)]).
+
+rdf_touching(Ev) :-
+    (   rdf(I, rdf:type, knowrob:'TouchingSituation')
+    ;   rdf(I, rdf:type, knowrob_sim:'TouchingSituation')
+    ),
+    local(I, Ev).
+
+test(touching_in_either_namespace) :-
+    findall(Ev, rdf_touching(Ev), L0), msort(L0, Expected),
+    length(Expected, N), assertion(N > 25),
+    forall(member(T, [knowrob:'TouchingSituation', knowrob_sim:'TouchingSituation',
+                      'http://knowrob.org/kb/knowrob_sim.owl#TouchingSituation']),
+           ( findall(Ev, event_type(Ev, T), L1), msort(L1, Got),
+             assertion(Got == Expected) )),
+    assertion(\+ event_type(_, knowrob_u:'TouchingSituation')).
+
+test(in_contact_property_in_either_namespace) :-
+    findall(S-O, ( rdf(S, knowrob:inContact, O) ; rdf(S, knowrob_sim:inContact, O) ), L0),
+    msort(L0, Expected),
+    forall(member(P, [knowrob:inContact, knowrob_sim:inContact]),
+           ( findall(S-O, placekb_rdf(S, P, O), L1), msort(L1, Got),
+             assertion(Got == Expected) )).
+
+:- end_tests(usemlog_and_2016).
