@@ -26,7 +26,9 @@
 //   actors; in USemLog's ameva_log: namespace, whose ids are random, it is untyped and
 //   stored as an untyped individual is: class owl:Thing (until a semantic map types it).
 // - Every triple of the file is kept (placekb_rdf/3), those that map to nothing above
-//   (USemLog's performedTask, performedInMap, inEpisode) included.
+//   (USemLog's performedTask, performedInMap, inEpisode) included, and so are the file's
+//   xmlns prefixes, except that a binding to USemLog's ameva_log namespace (its files
+//   call it log:) is kept as ameva_log:, leaving log: to the 2016 logs (SPEC §12).
 // Errors name the file and the line raptor2 reports, e.g. "u_0.owl: line 12: ...".
 #pragma once
 

@@ -49,6 +49,9 @@ for t in "${targets[@]}"; do
   if [[ $t == event_owl ]] && compgen -G "$shared/robcog/*.owl" >/dev/null; then
     cp "$shared"/robcog/*.owl "$work/"
   fi
+  if [[ $t == event_owl ]] && compgen -G "$shared/usemlog/*_ED.owl" >/dev/null; then
+    cp "$shared"/usemlog/*_ED.owl "$work/"  # USemLog's form (SPEC §12)
+  fi
   if [[ $t == csv && -f "$shared/thesis_placements.csv" ]]; then
     cp "$shared/thesis_placements.csv" "$work/"
   fi
