@@ -128,9 +128,9 @@ int run(const Options& o) {
   go.seed = o.seed;
   std::vector<std::string> files;
   std::vector<std::string> episode_files;
-  for (const auto& e : generator::ground_truth(go).episodes) {
+  for (const auto& name : generator::episode_names(go.episodes)) {
     for (const char* kind : {"EventData_", "RawData_"}) {
-      const std::string f = fmt::format("episodes/{}{}.json", kind, e.name);
+      const std::string f = fmt::format("episodes/{}{}.json", kind, name);
       files.push_back(f);
       episode_files.push_back((dir / f).string());
     }

@@ -80,9 +80,9 @@ const placekb::cli::Registrar reg{
         for (const auto& line : output::prepare_dir(dir, *replace))
           fmt::print(stderr, "placekb generate: {}\n", line);
         std::vector<std::string> files;
-        for (const auto& e : placekb::generator::ground_truth(*opts).episodes)
+        for (const auto& name : placekb::generator::episode_names(opts->episodes))
           for (const char* kind : {"EventData_", "RawData_"})
-            files.push_back(fmt::format("{}{}.json", kind, e.name));
+            files.push_back(fmt::format("{}{}.json", kind, name));
         if (const auto note = output::note_existing(dir, files); !note.empty())
           fmt::print(stderr, "placekb generate: {}\n", note);
         output::write_marker(dir, files);  // first: an interrupted run is cleaned up next time

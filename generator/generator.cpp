@@ -354,12 +354,16 @@ Pose eval(const Segment& s, double t) {
   return p;
 }
 
+std::string episode_name(Family fam, int k) {
+  return fmt::format("{}_{}", family_name(fam), k);
+}
+
 class Episode {
  public:
   Episode(const GenOptions& opts, Family fam, int k)
       : rng_(splitmix64(opts.seed ^ splitmix64(static_cast<uint64_t>(fam) * 1000003ULL +
                                                static_cast<uint64_t>(k)))) {
-    truth_.name = fmt::format("{}_{}", family_name(fam), k);
+    truth_.name = episode_name(fam, k);
     truth_.family = fam;
     truth_.start = 0.0;
     truth_.rate_hz = rng_.uniform(30.0, 90.0);
@@ -838,6 +842,14 @@ GroundTruth generate(const GenOptions& opts) {
 
 GroundTruth ground_truth(const GenOptions& opts) {
   return run(opts, false);
+}
+
+std::vector<std::string> episode_names(int n) {
+  std::vector<std::string> out;
+  const auto counts = family_counts(n);
+  for (size_t fi = 0; fi < kFamilies.size(); ++fi)
+    for (int k = 1; k <= counts[fi]; ++k) out.push_back(episode_name(kFamilies[fi], k));
+  return out;
 }
 
 }  // namespace placekb::generator

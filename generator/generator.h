@@ -122,4 +122,8 @@ GroundTruth generate(const GenOptions& opts);
 // The same ground truth as generate(opts), without writing anything.
 GroundTruth ground_truth(const GenOptions& opts);
 
+// The names generate gives n episodes, in its order ("human-muesli_1", ...), without
+// simulating any: what a caller needs to know the files generate will write.
+std::vector<std::string> episode_names(int n);
+
 }  // namespace placekb::generator

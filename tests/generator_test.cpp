@@ -187,6 +187,17 @@ TEST_CASE("generate is deterministic per seed", "[generator]") {
   }
 }
 
+TEST_CASE("episode_names are the names generate gives, without simulating", "[generator]") {
+  for (int n : {1, 4, 7, 36}) {
+    gen::GenOptions o = defaults();
+    o.episodes = n;
+    std::vector<std::string> simulated;
+    for (const auto& e : gen::ground_truth(o).episodes) simulated.push_back(e.name);
+    CHECK(gen::episode_names(n) == simulated);
+    CHECK(simulated.size() == static_cast<size_t>(n));
+  }
+}
+
 TEST_CASE("episode families follow the thesis's Table 1", "[generator]") {
   auto gt = gen::ground_truth(defaults());
   std::map<std::string, int> n;
