@@ -138,14 +138,9 @@ std::string describe(const fs::path& p) {
   if (size == "0 bytes") return "an empty file";
   const std::string h = head(p, 1024);
   if (h.starts_with(kSqliteHeader)) return fmt::format("a SQLite database ({})", size);
-  if (h.starts_with(kPngSignature))
-    return fmt::format("a PNG image {} ({})",
-                       has_mark(p) ? "drawn by placekb" : "not drawn by placekb", size);
-  if (h.find("<svg") != std::string::npos)
-    return fmt::format(
-        "an SVG image {} ({})",
-        h.find(kSvgComment) != std::string::npos ? "drawn by placekb" : "not drawn by placekb",
-        size);
+  const char* by = has_mark(p) ? "drawn by placekb" : "not drawn by placekb";
+  if (h.starts_with(kPngSignature)) return fmt::format("a PNG image {} ({})", by, size);
+  if (h.find("<svg") != std::string::npos) return fmt::format("an SVG image {} ({})", by, size);
   const bool text = std::none_of(h.begin(), h.end(), [](char c) {
     const auto u = static_cast<unsigned char>(c);
     return u < 0x20 && c != '\n' && c != '\r' && c != '\t';

@@ -42,12 +42,9 @@ bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);
 // journal files are looked for beside store_path and beside the file it links to.
 bool is_store_file(const std::filesystem::path& p, const std::string& store_path);
 
-enum class Picture { Png, Svg };
-
 struct PictureTarget {
   std::string option;  // "--png": named in the messages
   std::string path;
-  Picture kind = Picture::Png;
 };
 
 // Checks the pictures a command is about to draw, before it does anything else:

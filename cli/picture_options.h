@@ -33,8 +33,8 @@ struct PictureOptions {
   // written; else the report lines for print_report after drawing.
   std::vector<std::string> check(const Context& ctx) const {
     std::vector<output::PictureTarget> targets;
-    if (!png.empty()) targets.push_back({"--png", png, output::Picture::Png});
-    if (!svg.empty()) targets.push_back({"--svg", svg, output::Picture::Svg});
+    if (!png.empty()) targets.push_back({"--png", png});
+    if (!svg.empty()) targets.push_back({"--svg", svg});
     return output::check_pictures(targets, ctx.db_path, replace);
   }
 
