@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -135,17 +136,11 @@ const cli::Registrar reg{
         {
           db::Transaction tx(store);  // all or nothing
           require_known(store, *o);
-          std::vector<std::string> done;  // a name given twice is removed once
+          std::set<std::string> episodes, imports;  // a name given twice is removed once
           for (const auto& e : o->episodes)
-            if (!contains(done, "e:" + e)) {
-              done.push_back("e:" + e);
-              removed.push_back(remove_episode(store, e));
-            }
+            if (episodes.insert(e).second) removed.push_back(remove_episode(store, e));
           for (const auto& i : o->imports)
-            if (!contains(done, "i:" + i)) {
-              done.push_back("i:" + i);
-              removed.push_back(remove_import(store, i));
-            }
+            if (imports.insert(i).second) removed.push_back(remove_import(store, i));
           tx.commit();
         }
         const bool models = !learner::stored_keys(store).empty();
